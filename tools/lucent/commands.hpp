@@ -1,0 +1,11 @@
+// Subcommands of the `lucent` CLI: each cmd_*.cpp adds one with add_<name>_command().
+// Results go to stdout, progress and errors to stderr; any failure exits non-zero.
+#pragma once
+#include <CLI/CLI.hpp>
+
+namespace lucent::cli {
+
+void add_devices_command(CLI::App& app);
+void add_bench_command(CLI::App& app);
+
+}  // namespace lucent::cli

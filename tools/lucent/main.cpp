@@ -1,0 +1,29 @@
+// Entry point of the `lucent` tool: registers the subcommands and turns exceptions into
+// a message on stderr and a non-zero exit code.
+#include <cstdio>
+#include <exception>
+
+#include "commands.hpp"
+#include "lucent/error.hpp"
+#include "lucent/version.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"lucent " LUCENT_VERSION_STRING
+               " - measured anisotropic heterogeneous translucent materials (OpenCL)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", LUCENT_VERSION_STRING);
+  lucent::cli::add_devices_command(app);
+  lucent::cli::add_bench_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const lucent::BuildError& e) {
+    std::fprintf(stderr, "lucent: error: %s\n%s\n", e.what(), e.log().c_str());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "lucent: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
