@@ -9,3 +9,5 @@ target_include_directories(lucent_cli PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(lucent_cli PRIVATE lucent CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_options(lucent_cli PRIVATE ${LUCENT_WARNINGS})
 install(TARGETS lucent_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# The host peak loop must compile a*b+c to FMA instructions (ISO C++ mode turns contraction off).
+set_source_files_properties(host_peak.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=fast")

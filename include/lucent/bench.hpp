@@ -1,0 +1,34 @@
+// Device peak measurement, so that every benchmark can report the fraction of the device's
+// own fp32 FMA throughput and copy bandwidth that it reaches.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "lucent/context.hpp"
+
+namespace lucent {
+
+struct PeakVariant {
+  int vector_width = 1;  ///< float, float4, float8, float16 per work-item
+  double gflops = 0;
+};
+
+struct PeakResult {
+  std::string device;
+  double fma_gflops = 0;        ///< best fp32 FMA throughput over the variants (2 flop per FMA)
+  int best_vector_width = 1;
+  std::vector<PeakVariant> variants;
+  double copy_gbps = 0;         ///< streaming copy, (read + write bytes) / s
+  double copy_mib = 0;          ///< buffer size used for the copy
+  double seconds = 0;           ///< wall time of the whole measurement
+};
+
+/// Runs the probes on ctx's device (a profiling queue is opened on the same device when ctx has
+/// none). A warm-up launch per variant is discarded; the best of `repeats` timed launches counts.
+/// `quick` uses smaller sizes (for tests). Throws ClError/BuildError on device failure.
+PeakResult measure_peak(const Context& ctx, int repeats = 5, bool quick = false);
+
+/// y = a*x + y on the device (the smallest real kernel; used by examples/embed and tests).
+std::vector<float> device_saxpy(const Context& ctx, float a, const std::vector<float>& x, std::vector<float> y);
+
+}  // namespace lucent
