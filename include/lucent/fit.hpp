@@ -1,0 +1,76 @@
+// Fitting a Model to a measured Sample (paper §III-C, DESIGN §1.2): our isotropic term + windowed
+// NMF, the SubEdit baseline, and the Table-I errors and reconstruction used to compare them.
+#pragma once
+#include <cstdint>
+#include <string>
+
+#include "lucent/context.hpp"
+#include "lucent/model.hpp"
+#include "lucent/progress.hpp"
+#include "lucent/sample.hpp"
+
+namespace lucent {
+
+/// The NMF objective minimised by the multiplicative updates over the window mask Omega.
+enum class NmfLoss {
+  /// KL(P || G o FH) weighted by the isotropic term G: the bright core, which dominates the
+  /// Table-I error, dominates the fit. Default (lower measured error, docs/fitting.md).
+  GKL,
+  /// The paper's rule (§III-C, after Peers et al. 2006): KL(Q || FH) of the residual Q = P / G,
+  /// every window entry weighted alike, so the dim and noisy tail counts as much as the core.
+  Residual,
+};
+const char* to_string(NmfLoss loss);
+/// "gkl" / "residual"; throws InputError otherwise.
+NmfLoss nmf_loss_from_string(const std::string& text);
+
+/// Largest number of NMF terms fit_model() accepts (the kernels keep a row of F in registers).
+constexpr int kMaxTerms = 128;
+
+struct FitOptions {
+  int terms = 16;            ///< T, 1..kMaxTerms
+  int knots = 8;             ///< S radial knots of the isotropic term (paper: 8)
+  int max_iterations = 300;  ///< iteration cap per channel
+  /// Stop when the relative objective decrease of one iteration falls below this.
+  double tolerance = 1e-4;
+  /// c_sparse of §III-C, subtracted from the residual Q = P / G (dimensionless, so independent of
+  /// the units of R_d): the fit target is max(Q - c_sparse, eps). Paper range 0.01 - 0.2.
+  double sparsity = 0.01;
+  NmfLoss loss = NmfLoss::GKL;
+  std::uint64_t seed = 1;    ///< deterministic initialisation of F and H
+  bool compute_errors = true;  ///< fill Model::fit.errors against the sample
+};
+
+/// Fits our model: symmetrise, isotropic term by NNLS on the knots, NMF on the device (kernels/nmf.cl)
+/// per channel. Throws InputError for bad options (T out of range, knots < 2) or an empty / all-zero
+/// sample; ClError/BuildError for device failures. `progress` gets the objective as status.
+Model fit_model(const Context& ctx, const Sample& sample, const FitOptions& options = {},
+                const ProgressFn& progress = {});
+
+struct SubEditOptions {
+  int samples = 8;          ///< radial knots per point and channel (raise it to match our storage)
+  int sweeps = 30;          ///< cap on alternating-NNLS sweeps over all points
+  double tolerance = 1e-5;  ///< stop when the relative least-squares change of a sweep is below
+  bool compute_errors = true;
+};
+
+/// Fits the SubEdit baseline R_d(xi,xo) ~ sqrt(P_xi(r) P_xo(r)) by its own least-squares fit
+/// (alternating NNLS on sqrt P, src/fit/subedit.cpp). Throws InputError like fit_model().
+Model fit_subedit(const Sample& sample, const SubEditOptions& options = {}, const ProgressFn& progress = {});
+
+/// Number of radial samples at which SubEdit stores as many floats per point as our model with
+/// `terms` and `knots`: S + 2 T.
+inline int subedit_samples_for_equal_storage(int terms, int knots) { return knots + 2 * terms; }
+
+/// Table-I errors of `model` against the measured `sample` (DESIGN §1.3). Throws InputError when
+/// the geometry (size, window radius) differs or the sample holds no energy.
+ModelErrors evaluate(const Sample& sample, const Model& model);
+
+/// R^_d of every valid window entry as a Sample of the model's geometry (for `eval --recon`).
+Sample reconstruct(const Model& model);
+
+/// Throws InputError (naming `sample_name`) when the sample cannot be fitted: no points, or no
+/// positive finite value in its valid windows.
+void check_fittable(const Sample& sample, const std::string& sample_name = {});
+
+}  // namespace lucent

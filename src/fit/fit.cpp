@@ -1,0 +1,120 @@
+// fit_model(): our representation end to end (paper §III-C, DESIGN §1.2): per channel symmetrise,
+// fit the isotropic term, build the NMF target on Omega, run the multiplicative updates on the
+// device until the objective settles, and store knots and unpadded factors in the Model.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "fit/nmf_solver.hpp"
+#include "fit/profile.hpp"
+#include "lucent/error.hpp"
+#include "lucent/fit.hpp"
+
+namespace lucent {
+
+const char* to_string(NmfLoss loss) { return loss == NmfLoss::GKL ? "gkl" : "residual"; }
+
+NmfLoss nmf_loss_from_string(const std::string& text) {
+  if (text == "gkl") return NmfLoss::GKL;
+  if (text == "residual") return NmfLoss::Residual;
+  throw InputError("", "--loss", "unknown NMF loss '" + text + "' (expected gkl or residual)");
+}
+
+void check_fittable(const Sample& sample, const std::string& name) {
+  if (sample.points() == 0 || sample.data().empty()) throw InputError(name, "", "the sample is empty");
+  for (int c = 0; c < kChannels; ++c)
+    for (int i = 0; i < sample.points(); ++i)
+      for (int k = 0; k < sample.window_size(); ++k) {
+        const float v = sample.at(c, i, k);
+        if (!std::isfinite(v))
+          throw InputError(name, "point " + std::to_string(i) + " offset " + std::to_string(k), "value is NaN or Inf");
+        if (v > 0 && sample.valid(i, k)) return;
+      }
+  throw InputError(name, "", "the sample holds no positive value in any valid window entry: nothing to fit");
+}
+
+namespace {
+
+void check_options(const FitOptions& o) {
+  if (o.terms < 1 || o.terms > kMaxTerms)
+    throw InputError("", "--terms", "the number of NMF terms must be in 1.." + std::to_string(kMaxTerms) + ", got " +
+                                        std::to_string(o.terms));
+  if (o.knots < 2 || o.knots > 256) throw InputError("", "--knots", "need 2..256 radial knots, got " + std::to_string(o.knots));
+  if (o.max_iterations < 1) throw InputError("", "--iterations", "need at least one iteration");
+  if (!(o.sparsity >= 0) || !(o.sparsity < 1)) throw InputError("", "--sparsity", "c_sparse must be in [0, 1)");
+  if (!(o.tolerance >= 0)) throw InputError("", "--tolerance", "the tolerance must be >= 0");
+}
+
+std::string status(int c, int it, double obj) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%c it %d obj %.6e", "RGB"[c], it, obj);
+  return buf;
+}
+
+// Copies the padded device factors into the model's unpadded F [i][t] and H [t][j].
+void store_factors(const fit::NmfLayout& lay, const std::vector<float>& F, const std::vector<float>& H, Factors& out) {
+  for (int t = 0; t < lay.T; ++t)
+    for (int y = 0; y < lay.H; ++y)
+      for (int x = 0; x < lay.W; ++x) {
+        const int i = y * lay.W + x;
+        out.f(i, t) = F[lay.factor(t, x, y)];
+        out.h(t, i) = H[lay.factor(t, x, y)];
+      }
+}
+
+// The multiplicative updates of one channel; returns the final objective.
+double run_nmf(fit::NmfSolver& solver, const FitOptions& o, int c, int& iterations, const ProgressFn& progress) {
+  double prev = solver.objective();
+  iterations = 0;
+  for (int it = 1; it <= o.max_iterations; ++it) {
+    const double d = solver.iterate();
+    solver.normalize();  // §III-C: "in each iteration, we normalized the column vector"
+    iterations = it;
+    if (progress) progress((c + double(it) / o.max_iterations) / kChannels, status(c, it, d));
+    const double change = (prev - d) / std::max(std::fabs(prev), 1e-300);
+    prev = d;
+    // MU never increases D in exact arithmetic; a tiny increase is float32 rounding: settled too.
+    if (std::fabs(change) < o.tolerance) break;
+  }
+  return solver.objective();
+}
+
+}  // namespace
+
+Model fit_model(const Context& ctx, const Sample& sample, const FitOptions& o, const ProgressFn& progress) {
+  check_options(o);
+  check_fittable(sample);
+  const auto start = std::chrono::steady_clock::now();
+  Model m(ModelKind::Ours, sample.width(), sample.height(), sample.radius(), sample.pitch_mm(),
+          RadialKnots::for_window(o.knots, std::max(sample.radius(), 1)), o.terms);
+  const fit::NmfLayout lay(sample.width(), sample.height(), sample.radius(), o.terms);
+  fit::NmfSolver solver(ctx, lay);
+  for (int c = 0; c < kChannels; ++c) {
+    std::vector<float> P = fit::symmetric_profiles(sample, c, lay);
+    const std::vector<float> iso = fit::fit_isotropic(lay, P, m.knots());
+    std::copy(iso.begin(), iso.end(), m.iso(c, 0));
+    // Build and upload w, free it, then turn P into q: two entry arrays on the host at most.
+    solver.set_weights(fit::nmf_weights(lay, m.knots(), iso, o.loss).data());
+    fit::nmf_target_in_place(lay, m.knots(), iso, o.sparsity, P);
+    solver.set_target(P.data());
+    std::vector<float>().swap(P);
+    std::vector<float> F, H;
+    fit::initial_factors(lay, o.seed, c, F, H);
+    solver.set_factors(F, H);
+    m.fit.objective[c] = run_nmf(solver, o, c, m.fit.iterations[c], progress);
+    solver.get_factors(F, H);
+    store_factors(lay, F, H, m.factors(c));
+  }
+  m.fit.loss = to_string(o.loss);
+  m.fit.sparsity = o.sparsity;
+  m.fit.seed = o.seed;
+  m.fit.max_iterations = o.max_iterations;
+  m.fit.tolerance = o.tolerance;
+  m.fit.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (o.compute_errors) m.fit.errors = evaluate(sample, m);
+  if (progress) progress(1.0, "done");
+  return m;
+}
+
+}  // namespace lucent
