@@ -7,5 +7,7 @@ namespace lucent::cli {
 
 void add_devices_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
+void add_import_command(CLI::App& app);
+void add_info_command(CLI::App& app);
 
 }  // namespace lucent::cli

@@ -14,6 +14,8 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", LUCENT_VERSION_STRING);
   lucent::cli::add_devices_command(app);
   lucent::cli::add_bench_command(app);
+  lucent::cli::add_import_command(app);
+  lucent::cli::add_info_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
