@@ -1,61 +1,78 @@
 // Windowed NMF of the anisotropic residual (paper §III-C, eq. 2-3) on the valid-window mask Omega:
-// reconstruction FH, objective partial sums, and the multiplicative H and F updates. Host routine:
-// src/fit/nmf_solver.cpp; double CPU references: src/fit/nmf_reference.cpp; layout: src/fit/nmf_layout.hpp.
+// the multiplicative update of F or H (one kernel, both directions) with the objective fused,
+// and the reconstruction FH. Host routine: src/fit/nmf_solver.cpp; double CPU references:
+// src/fit/nmf_reference.cpp; layout: src/fit/nmf_layout.hpp.
 //
-// Defines: T (terms), VW (points per work-item, 4/8/16: one work-item owns VW consecutive points of
-// a row, so every load is a contiguous VW-vector and PoCL emits plain vector code).
-// Data per window entry (i, k), in planes [k][y][x] (row stride Wv, a guard of `guard` floats
-// before plane 0): q = max(P/G - c_sparse, eps), the fit target, and w, its weight (G for the
-// G-weighted KL, 1 for the residual KL, 0 off Omega). F and H live on a zero-padded grid of
-// Wp x Hp per term (R pixels of padding), so x +- d is always in bounds.
+// Defines: TV (term vector width, 4 or 8) and NV (vectors per factor row; T is padded to
+// TP = NV TV terms that stay 0). One work-item owns one point: its row of F (or column of H)
+// lives in NV registers, FH(i, k) is NV FMAs plus a horizontal sum, and each numerator /
+// denominator update is a vector FMA with a row loaded once and used twice. Window entries go
+// 8 at a time, so the divisions, the log and the data loads are float8.
+//
+// Data, point-major [p][K8] (K8 = window rounded up to 8, padding marked): the symmetrised
+// profile P (-1 where the exit is outside the sample) and the isotropic term G(x, x+d) = P_x(|d|)
+// of eq. 2. The fit target and its weight are formed on the fly:
+//   Omega = {P >= 0, G > 0},  q = max(P / G - c_sparse, eps),  w = G (G-weighted KL) or 1 (residual).
+// Update of F at entry point i: own row F_i, neighbour rows H_{i+d_k}, data P(i,k), G(i,k).
+// Update of H at exit point j: the entries (i, k) with i + d_k = j are, by the symmetry of P,
+// P(i, k) = P(j, mirror k) with i = j + d_{mirror k}: j's own row of P, neighbour rows F_i, and
+// Gt(j, k') = G(j + d_k', mirror k'), an exit-major copy of G. Same loop, no gathers, no atomics.
+// F and H: point-major [p][TP] on a grid of Wp = W + 2R columns with a zero border (`top` rows
+// above the sample, more below), so x + d is always in bounds, also for the 8-entry chunks that
+// run past a window's first or last row; off[k] is d_k on that grid, for k past the window too.
+// P and G have `guard` floats before the first point and after the last, for the blocked loads.
 // Objective (both losses): D = sum_Omega w (FH - q + q log(q / FH)), a weighted generalized KL.
 // Reductions: per-group tree in local memory, group partials summed on the host in double:
 // deterministic, and PoCL has no float atomics.
 
-#ifndef T
-#error "T (number of NMF terms) must be defined"
+#if !defined(TV) || !defined(NV)
+#error "TV (term vector width) and NV (vectors per row) must be defined"
 #endif
-#ifndef VW
-#define VW 8
-#endif
+#define TP (TV * NV)
 
 #define CAT_(a, b) a##b
 #define CAT(a, b) CAT_(a, b)
-typedef CAT(float, VW) floatv;
-typedef CAT(int, VW) intv;
-#define VLOAD CAT(vload, VW)
-#define VSTORE CAT(vstore, VW)
+typedef CAT(float, TV) floatt;
+#define VLOADT CAT(vload, TV)
+#define VSTORET CAT(vstore, TV)
+#define UNROLL _Pragma("unroll")
 
-#if VW == 4
-#define LANES ((intv)(0, 1, 2, 3))
-#elif VW == 8
-#define LANES ((intv)(0, 1, 2, 3, 4, 5, 6, 7))
-#elif VW == 16
-#define LANES ((intv)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15))
-#else
-#error "VW must be 4, 8 or 16"
+#ifndef PY
+#define PY 2  // points per work-item of nmf_update (register blocking along y)
 #endif
 
-#define NMF_EPS 1e-16f   // §III-C: eps = 1e-16 guards the division by FH
+#define NMF_EPS 1e-16f   // §III-C: eps = 1e-16 in max(P - c, eps) and in the division by FH
 #define NMF_TINY 1e-30f  // keeps log() finite where q = 0 (off Omega, where w = 0 anyway)
 
-// Geometry shared by every kernel (mirrors NmfLayout in src/fit/nmf_layout.hpp).
-#define GEOMETRY_ARGS                                                                              \
-  const int W, const int Hh, const int R, const int Wv, const int Wp, const int fplane,          \
-      const int eplane, const int guard
+static inline float hsum8(float8 v) {
+  const float4 a = v.lo + v.hi;
+  const float2 b = a.lo + a.hi;
+  return b.x + b.y;
+}
 
-static inline float sum8(float8 v) {
-  return ((v.s0 + v.s1) + (v.s2 + v.s3)) + ((v.s4 + v.s5) + (v.s6 + v.s7));
+// x . y over the NV vectors of a padded row, before the horizontal sum.
+static inline floatt dot_row(const floatt* x, __global const float* y) {
+  floatt s = x[0] * VLOADT(0, y);
+  UNROLL for (int v = 1; v < NV; ++v) s = fma(x[v], VLOADT(v, y), s);
+  return s;
 }
-static inline float lane_sum(floatv v) {
-#if VW == 4
-  return (v.s0 + v.s1) + (v.s2 + v.s3);
-#elif VW == 8
-  return sum8(v);
+
+// Horizontal sums of 8 vectors into one float8, as a pairwise tree.
+#if TV == 8
+static inline float8 hsum8x8(const float8* s) {
+  float8 a[4], b[2];
+  UNROLL for (int n = 0; n < 4; ++n) a[n] = (float8)(s[2 * n].even, s[2 * n + 1].even) + (float8)(s[2 * n].odd, s[2 * n + 1].odd);
+  UNROLL for (int n = 0; n < 2; ++n) b[n] = (float8)(a[2 * n].even, a[2 * n + 1].even) + (float8)(a[2 * n].odd, a[2 * n + 1].odd);
+  return (float8)(b[0].even, b[1].even) + (float8)(b[0].odd, b[1].odd);
+}
 #else
-  return sum8(v.lo) + sum8(v.hi);
-#endif
+static inline float8 hsum8x8(const float4* s) {
+  float4 a[4], b[2];
+  UNROLL for (int n = 0; n < 4; ++n) a[n] = (float4)(s[2 * n].even, s[2 * n + 1].even) + (float4)(s[2 * n].odd, s[2 * n + 1].odd);
+  UNROLL for (int n = 0; n < 2; ++n) b[n] = (float4)(a[2 * n].even, a[2 * n + 1].even) + (float4)(a[2 * n].odd, a[2 * n + 1].odd);
+  return (float8)(b[0], b[1]);
 }
+#endif
 
 // Deterministic tree reduction of one value per work-item; work-group size must be a power of 2.
 static void group_sum(float v, __local float* scratch, __global float* partial) {
@@ -70,121 +87,107 @@ static void group_sum(float v, __local float* scratch, __global float* partial) 
   if (lid == 0) partial[get_group_id(1) * get_num_groups(0) + get_group_id(0)] = scratch[0];
 }
 
-// (FH)(i, k) = sum_t F[i][t] H[t][i + d_k] for the VW points of one work-item, and the weighted KL
-// term of eq. 2 on Omega. `fh_out` (may be 0) receives FH where w > 0, else 0.
-__kernel void nmf_objective(__global const float* restrict q, __global const float* restrict w,
-                            __global const float* restrict F, __global const float* restrict H,
-                            GEOMETRY_ARGS, __global float* restrict fh_out, const int write_fh,
-                            __global float* restrict partial, __local float* scratch) {
-  const int bx = get_global_id(0), y = get_global_id(1);
-  const int x0 = bx * VW, side = 2 * R + 1;
+// q and w of eq. 2 for 8 entries (0 off Omega, and off the window where `lane_ok` is false).
+#define TARGET(p, g, lane_ok)                                                            \
+  const int8 in = (p >= 0.0f) & (g > 0.0f) & (lane_ok);                                  \
+  const float8 q = select((float8)(0.0f), fmax(p / g - c_sparse, NMF_EPS), in);          \
+  const float8 w = select((float8)(0.0f), weighted ? g : (float8)(1.0f), in);
+
+#define COMMON_ARGS                                                                                  \
+  __global const float* restrict P, __global const float* restrict G, __global const int* restrict off, \
+      const int W, const int Hh, const int R, const int Wp, const int top, const int K8, const int guard,          \
+      const float c_sparse, const int weighted
+
+// Multiplicative KL update (Lee & Seung, with weights w) of the rows X of one factor against the
+// rows Y of the other:   X[p][t] <- X[p][t] * sum_k Y[p+d_k][t] w q / FH  /  sum_k Y[p+d_k][t] w
+// F update: X = F, Y = H, G = G.  H update: X = H, Y = F, G = Gt (see the header).
+// A work-item owns PY points of a column, (x, y0 .. y0+PY-1): the exit of point p at entry k - p
+// side is the exit of point 0 at entry k, so each loaded row of Y serves all PY points (register
+// blocking). Loop index k counts exits in point 0's frame, rows -R .. R+PY-1.
+// A term with no weight keeps its value. With with_objective, the objective D of the factors it
+// reads is reduced into `partial` (one value per work-group).
+__kernel void nmf_update(COMMON_ARGS, __global float* restrict X, __global const float* restrict Y,
+                         const int with_objective, __global float* restrict partial, __local float* scratch) {
+  const int x = get_global_id(0), y0 = get_global_id(1) * PY;
   float obj = 0.0f;
-  if (x0 < W && y < Hh) {
-    const int pc = (y + R) * Wp + x0 + R;
-    floatv f[T];
-    for (int t = 0; t < T; ++t) f[t] = VLOAD(0, F + t * fplane + pc);
-    floatv acc = (floatv)(0.0f);
-    const int dy0 = max(-R, -y), dy1 = min(R, Hh - 1 - y);
-    for (int dy = dy0; dy <= dy1; ++dy) {
-      for (int dx = -R; dx <= R; ++dx) {
-        const int e = guard + ((dy + R) * side + dx + R) * eplane + y * Wv + x0;
-        const floatv qv = VLOAD(0, q + e), wv = VLOAD(0, w + e);
-        const int pj = pc + dy * Wp + dx;
-        floatv fh = (floatv)(0.0f);
-        for (int t = 0; t < T; ++t) fh = fma(f[t], VLOAD(0, H + t * fplane + pj), fh);
-        const floatv ratio = qv / (fh + NMF_EPS);
-        acc += wv * (fh - qv + qv * log(fmax(ratio, NMF_TINY)));
-        if (write_fh) VSTORE(select((floatv)(0.0f), fh, wv > 0.0f), 0, fh_out + e);
+  if (x < W && y0 < Hh) {
+    const int side = 2 * R + 1, K = side * side, np = min(PY, Hh - y0);
+    const int pt = (y0 + top) * Wp + x + R, base = guard + (y0 * W + x) * K8, pstride = W * K8;
+    floatt xr[PY][NV], num[PY][NV], den[PY][NV];
+    UNROLL for (int p = 0; p < PY; ++p) UNROLL for (int v = 0; v < NV; ++v) {
+      xr[p][v] = p < np ? VLOADT(v, X + (pt + p * Wp) * TP) : (floatt)(0.0f);
+      num[p][v] = (floatt)(0.0f);
+      den[p][v] = (floatt)(0.0f);
+    }
+    const int kb = ((max(-R, -y0) + R) * side) & ~7;
+    const int ke = (min(R + np - 1, Hh - 1 - y0) + R + 1) * side;
+    float8 acc = (float8)(0.0f);
+    for (int k = kb; k < ke; k += 8) {
+      floatt dots[PY][8];
+      UNROLL for (int e = 0; e < 8; ++e) {
+        __global const float* yp = Y + (pt + off[k + e]) * TP;
+        UNROLL for (int v = 0; v < NV; ++v) {
+          const floatt yv = VLOADT(v, yp);
+          UNROLL for (int p = 0; p < PY; ++p) dots[p][e] = v == 0 ? xr[p][0] * yv : fma(xr[p][v], yv, dots[p][e]);
+        }
+      }
+      float wr[PY][8], we[PY][8];
+      UNROLL for (int p = 0; p < PY; ++p) {
+        const int kp = k - p * side;  // this chunk in point p's own window
+        const int row = base + (p < np ? p : 0) * pstride + kp;  // a missing point reads point 0
+        const float8 pv = vload8(0, P + row), gv = vload8(0, G + row);
+        const int8 lane = (int8)(0, 1, 2, 3, 4, 5, 6, 7) + kp;
+        TARGET(pv, gv, (lane >= 0) & (lane < K) & (int8)(p < np ? -1 : 0))  // vector truth is -1
+        const float8 fh = hsum8x8(dots[p]);
+        const float8 ratio = q / (fh + NMF_EPS);
+        // The log costs a third of the time: the host asks for D only every few iterations.
+        if (with_objective) acc += w * (fh - q + q * log(fmax(ratio, NMF_TINY)));
+        vstore8(w * ratio, 0, wr[p]);
+        vstore8(w, 0, we[p]);
+      }
+      UNROLL for (int e = 0; e < 8; ++e) {
+        __global const float* yp = Y + (pt + off[k + e]) * TP;
+        UNROLL for (int v = 0; v < NV; ++v) {
+          const floatt yv = VLOADT(v, yp);
+          UNROLL for (int p = 0; p < PY; ++p) {
+            num[p][v] = fma((floatt)(wr[p][e]), yv, num[p][v]);
+            den[p][v] = fma((floatt)(we[p][e]), yv, den[p][v]);
+          }
+        }
       }
     }
-    obj = lane_sum(acc);
+    UNROLL for (int p = 0; p < PY; ++p)
+      if (p < np)
+        UNROLL for (int v = 0; v < NV; ++v)
+          VSTORET(select(xr[p][v], xr[p][v] * num[p][v] / den[p][v], den[p][v] > 0.0f), v, X + (pt + p * Wp) * TP);
+    obj = hsum8(acc);
   }
   group_sum(obj, scratch, partial);
 }
 
-// H update for the VW exit points j of one work-item (Lee-Seung KL rule with weights w):
-//   H[t][j] <- H[t][j] * sum_{(i,k): i + d_k = j} F[i][t] w q / FH  /  sum F[i][t] w
-// The entries with exit j are i = j - d_k: the same window walked backwards, a gather, so no
-// atomics. Lanes whose entry point falls outside the sample get w = 0 (their loads may read a
-// neighbouring row or the guard, always finite data). A term with no weight keeps its value.
-__kernel void nmf_update_h(__global const float* restrict q, __global const float* restrict w,
-                           __global const float* restrict F, __global float* restrict H, GEOMETRY_ARGS) {
-  const int bx = get_global_id(0), y = get_global_id(1);
-  const int x0 = bx * VW, side = 2 * R + 1;
-  if (x0 >= W || y >= Hh) return;
-  const int pc = (y + R) * Wp + x0 + R;
-  floatv h[T], num[T], den[T];
-  for (int t = 0; t < T; ++t) {
-    h[t] = VLOAD(0, H + t * fplane + pc);
-    num[t] = (floatv)(0.0f);
-    den[t] = (floatv)(0.0f);
-  }
-  // Entry points of this exit row: y_i = y - dy must lie in the sample.
-  const int dy0 = max(-R, y - (Hh - 1)), dy1 = min(R, y);
-  for (int dy = dy0; dy <= dy1; ++dy) {
-    for (int dx = -R; dx <= R; ++dx) {
-      const int xi = x0 - dx;
-      if (xi + VW <= 0 || xi >= W) continue;
-      const intv lane_x = LANES + xi;
-      const int e = guard + ((dy + R) * side + dx + R) * eplane + (y - dy) * Wv + xi;
-      const floatv qv = VLOAD(0, q + e);
-      const floatv wv = select((floatv)(0.0f), VLOAD(0, w + e), (lane_x >= 0) & (lane_x < W));
-      const int pi = pc - dy * Wp - dx;
-      floatv fh = (floatv)(0.0f);
-      for (int t = 0; t < T; ++t) fh = fma(VLOAD(0, F + t * fplane + pi), h[t], fh);
-      const floatv wr = wv * qv / (fh + NMF_EPS);
-      for (int t = 0; t < T; ++t) {
-        const floatv fv = VLOAD(0, F + t * fplane + pi);
-        num[t] = fma(wr, fv, num[t]);
-        den[t] = fma(wv, fv, den[t]);
-      }
-    }
-  }
-  for (int t = 0; t < T; ++t)
-    VSTORE(select(h[t], h[t] * num[t] / den[t], den[t] > 0.0f), 0, H + t * fplane + pc);
-}
-
-// F update for the VW entry points i of one work-item, fused with the objective of the factors it
-// reads (F before, H after this iteration's H update), which is what the stopping test uses:
-//   F[i][t] <- F[i][t] * sum_k H[t][i + d_k] w q / FH  /  sum_k H[t][i + d_k] w
-// Lanes past the sample's right edge hold w = 0 and keep their F.
-__kernel void nmf_update_f(__global const float* restrict q, __global const float* restrict w,
-                           __global float* restrict F, __global const float* restrict H, GEOMETRY_ARGS,
-                           __global float* restrict partial, __local float* scratch) {
-  const int bx = get_global_id(0), y = get_global_id(1);
-  const int x0 = bx * VW, side = 2 * R + 1;
+// The objective D of eq. 2 for the current F (X) and H (Y); with write_fh, fh_out [p][K8] gets
+// FH on Omega and 0 elsewhere.
+__kernel void nmf_objective(COMMON_ARGS, __global const float* restrict X, __global const float* restrict Y,
+                            __global float* restrict fh_out, const int write_fh, __global float* restrict partial,
+                            __local float* scratch) {
+  const int x = get_global_id(0), y = get_global_id(1);
   float obj = 0.0f;
-  if (x0 < W && y < Hh) {
-    const int pc = (y + R) * Wp + x0 + R;
-    floatv f[T], num[T], den[T];
-    for (int t = 0; t < T; ++t) {
-      f[t] = VLOAD(0, F + t * fplane + pc);
-      num[t] = (floatv)(0.0f);
-      den[t] = (floatv)(0.0f);
+  if (x < W && y < Hh) {
+    const int pt = (y + top) * Wp + x + R, base = guard + (y * W + x) * K8, side = 2 * R + 1;
+    floatt xr[NV];
+    UNROLL for (int v = 0; v < NV; ++v) xr[v] = VLOADT(v, X + pt * TP);
+    const int kb = ((max(-R, -y) + R) * side) & ~7;
+    const int ke = (min(R, Hh - 1 - y) + R + 1) * side;
+    float8 acc = (float8)(0.0f);
+    for (int k = kb; k < ke; k += 8) {
+      floatt dots[8];
+      UNROLL for (int e = 0; e < 8; ++e) dots[e] = dot_row(xr, Y + (pt + off[k + e]) * TP);
+      const float8 fh = hsum8x8(dots), pv = vload8(0, P + base + k), gv = vload8(0, G + base + k);
+      TARGET(pv, gv, (int8)(-1))
+      acc += w * (fh - q + q * log(fmax(q / (fh + NMF_EPS), NMF_TINY)));
+      if (write_fh) vstore8(select((float8)(0.0f), fh, w > 0.0f), 0, fh_out + base + k);
     }
-    floatv acc = (floatv)(0.0f);
-    const int dy0 = max(-R, -y), dy1 = min(R, Hh - 1 - y);
-    for (int dy = dy0; dy <= dy1; ++dy) {
-      for (int dx = -R; dx <= R; ++dx) {
-        if (x0 + dx + VW <= 0 || x0 + dx >= W) continue;  // every lane's exit is outside
-        const int e = guard + ((dy + R) * side + dx + R) * eplane + y * Wv + x0;
-        const floatv qv = VLOAD(0, q + e), wv = VLOAD(0, w + e);
-        const int pj = pc + dy * Wp + dx;
-        floatv fh = (floatv)(0.0f);
-        for (int t = 0; t < T; ++t) fh = fma(f[t], VLOAD(0, H + t * fplane + pj), fh);
-        const floatv ratio = qv / (fh + NMF_EPS);
-        const floatv wr = wv * ratio;
-        acc += wv * (fh - qv + qv * log(fmax(ratio, NMF_TINY)));
-        for (int t = 0; t < T; ++t) {
-          const floatv hv = VLOAD(0, H + t * fplane + pj);
-          num[t] = fma(wr, hv, num[t]);
-          den[t] = fma(wv, hv, den[t]);
-        }
-      }
-    }
-    for (int t = 0; t < T; ++t)
-      VSTORE(select(f[t], f[t] * num[t] / den[t], den[t] > 0.0f), 0, F + t * fplane + pc);
-    obj = lane_sum(acc);
+    obj = hsum8(acc);
   }
   group_sum(obj, scratch, partial);
 }

@@ -31,8 +31,10 @@ struct FitOptions {
   int terms = 16;            ///< T, 1..kMaxTerms
   int knots = 8;             ///< S radial knots of the isotropic term (paper: 8)
   int max_iterations = 300;  ///< iteration cap per channel
-  /// Stop when the relative objective decrease of one iteration falls below this.
+  /// Stop when the relative objective decrease per iteration falls below this.
   double tolerance = 1e-4;
+  /// Evaluate the objective (for the stopping test and progress) every this many iterations.
+  int objective_every = 5;
   /// c_sparse of §III-C, subtracted from the residual Q = P / G (dimensionless, so independent of
   /// the units of R_d): the fit target is max(Q - c_sparse, eps). Paper range 0.01 - 0.2.
   double sparsity = 0.01;

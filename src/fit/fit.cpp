@@ -44,6 +44,7 @@ void check_options(const FitOptions& o) {
   if (o.max_iterations < 1) throw InputError("", "--iterations", "need at least one iteration");
   if (!(o.sparsity >= 0) || !(o.sparsity < 1)) throw InputError("", "--sparsity", "c_sparse must be in [0, 1)");
   if (!(o.tolerance >= 0)) throw InputError("", "--tolerance", "the tolerance must be >= 0");
+  if (o.objective_every < 1) throw InputError("", "--objective-every", "must be >= 1");
 }
 
 std::string status(int c, int it, double obj) {
@@ -63,17 +64,24 @@ void store_factors(const fit::NmfLayout& lay, const std::vector<float>& F, const
       }
 }
 
-// The multiplicative updates of one channel; returns the final objective.
+// The multiplicative updates of one channel; returns the final objective. D is evaluated every
+// `objective_every` iterations (its log per entry costs a third of an iteration); the stopping
+// test compares the mean relative decrease per iteration since the last evaluation.
 double run_nmf(fit::NmfSolver& solver, const FitOptions& o, int c, int& iterations, const ProgressFn& progress) {
   double prev = solver.objective();
+  int prev_it = 0;
   iterations = 0;
+  const int every = std::max(1, o.objective_every);
   for (int it = 1; it <= o.max_iterations; ++it) {
-    const double d = solver.iterate();
+    const bool check = it % every == 0 || it == o.max_iterations;
+    const double d = solver.iterate(check);
     solver.normalize();  // §III-C: "in each iteration, we normalized the column vector"
     iterations = it;
+    if (!check) continue;
     if (progress) progress((c + double(it) / o.max_iterations) / kChannels, status(c, it, d));
-    const double change = (prev - d) / std::max(std::fabs(prev), 1e-300);
+    const double change = (prev - d) / std::max(std::fabs(prev), 1e-300) / (it - prev_it);
     prev = d;
+    prev_it = it;
     // MU never increases D in exact arithmetic; a tiny increase is float32 rounding: settled too.
     if (std::fabs(change) < o.tolerance) break;
   }
@@ -85,19 +93,21 @@ double run_nmf(fit::NmfSolver& solver, const FitOptions& o, int c, int& iteratio
 Model fit_model(const Context& ctx, const Sample& sample, const FitOptions& o, const ProgressFn& progress) {
   check_options(o);
   check_fittable(sample);
+  if (sample.radius() < 1) throw InputError("", "", "fitting needs a window radius of at least 1 pixel");
   const auto start = std::chrono::steady_clock::now();
   Model m(ModelKind::Ours, sample.width(), sample.height(), sample.radius(), sample.pitch_mm(),
           RadialKnots::for_window(o.knots, std::max(sample.radius(), 1)), o.terms);
   const fit::NmfLayout lay(sample.width(), sample.height(), sample.radius(), o.terms);
-  fit::NmfSolver solver(ctx, lay);
+  fit::NmfSolver solver(ctx, lay, m.knot_count());
+  solver.set_loss(o.loss, o.sparsity);
   for (int c = 0; c < kChannels; ++c) {
     std::vector<float> P = fit::symmetric_profiles(sample, c, lay);
-    const std::vector<float> iso = fit::fit_isotropic(lay, P, m.knots());
+    std::vector<float> iso = fit::fit_isotropic(lay, P, m.knots());
+    fit::clean_knots(iso, m.knot_count());
     std::copy(iso.begin(), iso.end(), m.iso(c, 0));
-    // Build and upload w, free it, then turn P into q: two entry arrays on the host at most.
-    solver.set_weights(fit::nmf_weights(lay, m.knots(), iso, o.loss).data());
-    fit::nmf_target_in_place(lay, m.knots(), iso, o.sparsity, P);
-    solver.set_target(P.data());
+    // The device forms q and w from P and the knots (eq. 2): one entry array per channel.
+    solver.set_profiles(P);
+    solver.set_isotropic(iso, m.knots());
     std::vector<float>().swap(P);
     std::vector<float> F, H;
     fit::initial_factors(lay, o.seed, c, F, H);

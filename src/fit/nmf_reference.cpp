@@ -11,17 +11,22 @@ namespace {
 constexpr double kEps = 1e-16;   // §III-C
 constexpr double kTiny = 1e-30;  // as NMF_TINY in the kernel
 
-// Calls fn(x, y, k, xo, yo, e) for every window entry whose exit lies inside the sample.
+// Calls fn(x, y, k, xo, yo, e, q, w) for every window entry in Omega (exit in the sample, G > 0),
+// with the target and weight of nmf_target().
 template <class Fn>
-void for_each_entry(const NmfLayout& lay, Fn&& fn) {
+void for_each_entry(const NmfLayout& lay, const NmfData& d, Fn&& fn) {
   const Window win = lay.window();
-  for (int y = 0; y < lay.H; ++y)
-    for (int x = 0; x < lay.W; ++x)
-      for (int k = 0; k < win.size(); ++k) {
-        const int xo = x + win.dx(k), yo = y + win.dy(k);
-        if (xo < 0 || yo < 0 || xo >= lay.W || yo >= lay.H) continue;
-        fn(x, y, k, xo, yo, lay.entry(x, y, k));
-      }
+  const int S = d.knots.size();
+  std::vector<RadialKnots::Hat> hats(win.size());
+  for (int k = 0; k < win.size(); ++k) hats[k] = d.knots.hat(std::hypot(double(win.dx(k)), double(win.dy(k))));
+  for_each_valid_entry(lay, [&](int x, int y, int k, std::size_t e) {
+    const float* v = d.iso->data() + (std::size_t(y) * lay.W + x) * S;
+    const RadialKnots::Hat& h = hats[k];
+    const double g = double(h.w0) * v[h.s] + double(h.w1) * v[h.s + 1];
+    double q = 0, w = 0;
+    nmf_target((*d.P)[e], g, d.c_sparse, d.loss, q, w);
+    if (w > 0) fn(x, y, k, x + win.dx(k), y + win.dy(k), e, q, w);
+  });
 }
 
 double fh_at(const NmfLayout& lay, const std::vector<float>& F, const std::vector<float>& H, int x, int y, int xo,
@@ -45,44 +50,44 @@ std::vector<double> apply(const std::vector<float>& X, const std::vector<double>
 }
 }  // namespace
 
-double reference_objective(const NmfLayout& lay, const std::vector<float>& q, const std::vector<float>& w,
-                           const std::vector<float>& F, const std::vector<float>& H, std::vector<double>* fh) {
+double reference_objective(const NmfLayout& lay, const NmfData& data, const std::vector<float>& F,
+                           const std::vector<float>& H, std::vector<double>* fh) {
   if (fh) fh->assign(lay.entry_floats(), 0.0);
   double d = 0;
-  for_each_entry(lay, [&](int x, int y, int, int xo, int yo, std::size_t e) {
+  for_each_entry(lay, data, [&](int x, int y, int, int xo, int yo, std::size_t e, double q, double w) {
     const double v = fh_at(lay, F, H, x, y, xo, yo);
-    d += kl_term(w[e], q[e], v);
-    if (fh && w[e] > 0) (*fh)[e] = v;
+    d += kl_term(w, q, v);
+    if (fh) (*fh)[e] = v;
   });
   return d;
 }
 
-std::vector<double> reference_update_h(const NmfLayout& lay, const std::vector<float>& q, const std::vector<float>& w,
-                                       const std::vector<float>& F, const std::vector<float>& H) {
+std::vector<double> reference_update_h(const NmfLayout& lay, const NmfData& data, const std::vector<float>& F,
+                                       const std::vector<float>& H) {
   std::vector<double> num(H.size(), 0.0), den(H.size(), 0.0);
-  for_each_entry(lay, [&](int x, int y, int, int xo, int yo, std::size_t e) {
-    const double r = w[e] * q[e] / (fh_at(lay, F, H, x, y, xo, yo) + kEps);
+  for_each_entry(lay, data, [&](int x, int y, int, int xo, int yo, std::size_t, double q, double w) {
+    const double r = w * q / (fh_at(lay, F, H, x, y, xo, yo) + kEps);
     for (int t = 0; t < lay.T; ++t) {
       const std::size_t j = lay.factor(t, xo, yo);
       num[j] += r * F[lay.factor(t, x, y)];
-      den[j] += double(w[e]) * F[lay.factor(t, x, y)];
+      den[j] += w * F[lay.factor(t, x, y)];
     }
   });
   return apply(H, num, den);
 }
 
-std::vector<double> reference_update_f(const NmfLayout& lay, const std::vector<float>& q, const std::vector<float>& w,
-                                       const std::vector<float>& F, const std::vector<float>& H, double* objective) {
+std::vector<double> reference_update_f(const NmfLayout& lay, const NmfData& data, const std::vector<float>& F,
+                                       const std::vector<float>& H, double* objective) {
   std::vector<double> num(F.size(), 0.0), den(F.size(), 0.0);
   double d = 0;
-  for_each_entry(lay, [&](int x, int y, int, int xo, int yo, std::size_t e) {
+  for_each_entry(lay, data, [&](int x, int y, int, int xo, int yo, std::size_t, double q, double w) {
     const double v = fh_at(lay, F, H, x, y, xo, yo);
-    d += kl_term(w[e], q[e], v);
-    const double r = w[e] * q[e] / (v + kEps);
+    d += kl_term(w, q, v);
+    const double r = w * q / (v + kEps);
     for (int t = 0; t < lay.T; ++t) {
       const std::size_t i = lay.factor(t, x, y);
       num[i] += r * H[lay.factor(t, xo, yo)];
-      den[i] += double(w[e]) * H[lay.factor(t, xo, yo)];
+      den[i] += w * H[lay.factor(t, xo, yo)];
     }
   });
   if (objective) *objective = d;

@@ -2,8 +2,11 @@
 // of every iteration, and the deterministic initialisation. Device code: kernels/nmf.cl.
 #include "fit/nmf_solver.hpp"
 
+#include "fit/profile.hpp"
+
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "lucent/error.hpp"
@@ -11,23 +14,29 @@
 namespace lucent::fit {
 
 namespace {
-// Work-group of 1 x 8 blocks: the rows of a group share most of their H window in cache.
-constexpr std::size_t kLocalX = 1, kLocalY = 8;
+// Work-groups of 16 x 1 points: neighbours along a row share almost all of their window's F
+// and H rows in cache.
+constexpr std::size_t kLocalX = 16, kLocalY = 1;
 
 std::string build_options(const NmfLayout& lay) {
-  return "-DT=" + std::to_string(lay.T) + " -DVW=" + std::to_string(lay.VW);
+  return "-DTV=" + std::to_string(lay.TV) + " -DNV=" + std::to_string(lay.TP / lay.TV) + " -DPY=" + std::to_string(lay.PY);
 }
+
 }  // namespace
 
-NmfSolver::NmfSolver(const Context& ctx, const NmfLayout& layout) : rt_(*ctx.runtime()), lay_(layout) {
+NmfSolver::NmfSolver(const Context& ctx, const NmfLayout& layout, int knots)
+    : rt_(*ctx.runtime()), lay_(layout), S_(knots) {
   if (lay_.T < 1) throw Error("NmfSolver: T must be >= 1");
+  if (S_ < 2) throw Error("NmfSolver: need at least 2 knots");
   const std::string opts = build_options(lay_);
   k_obj_ = rt_.kernel("nmf.cl", "nmf_objective", opts);
-  k_h_ = rt_.kernel("nmf.cl", "nmf_update_h", opts);
-  k_f_ = rt_.kernel("nmf.cl", "nmf_update_f", opts);
-  global_ = cl::Range(std::size_t(lay_.blocks_x()), std::size_t(lay_.H));
+  k_h_ = rt_.kernel("nmf.cl", "nmf_update", opts);
+  k_f_ = rt_.kernel("nmf.cl", "nmf_update", opts);
+  off_ = rt_.upload(lay_.grid_offsets(), CL_MEM_READ_ONLY);
+  global_ = cl::Range(std::size_t(lay_.W), std::size_t((lay_.H + lay_.PY - 1) / lay_.PY));
+  global_obj_ = cl::Range(std::size_t(lay_.W), std::size_t(lay_.H));
   local_ = cl::Range(kLocalX, kLocalY);
-  groups_ = cl::round_up(global_.x, kLocalX) / kLocalX * (cl::round_up(global_.y, kLocalY) / kLocalY);
+  groups_ = cl::round_up(global_obj_.x, kLocalX) / kLocalX * (cl::round_up(global_obj_.y, kLocalY) / kLocalY);
   partial_ = rt_.alloc(groups_ * sizeof(float));
   F_ = rt_.alloc(lay_.factor_floats() * sizeof(float));
   H_ = rt_.alloc(lay_.factor_floats() * sizeof(float));
@@ -35,14 +44,25 @@ NmfSolver::NmfSolver(const Context& ctx, const NmfLayout& layout) : rt_(*ctx.run
   rt_.fill_zero(H_);
 }
 
-void NmfSolver::set_target(const float* q) {
-  q_ = cl::Buffer();  // free the old one before allocating the new one
-  q_ = rt_.upload(q, lay_.entry_floats() * sizeof(float), CL_MEM_READ_ONLY);
+void NmfSolver::set_profiles(const std::vector<float>& P) {
+  if (P.size() != lay_.entry_floats()) throw Error("NmfSolver::set_profiles: P does not match the layout");
+  P_ = cl::Buffer();  // free the old one before allocating the new one
+  P_ = rt_.upload(P, CL_MEM_READ_ONLY);
 }
 
-void NmfSolver::set_weights(const float* w) {
-  w_ = cl::Buffer();
-  w_ = rt_.upload(w, lay_.entry_floats() * sizeof(float), CL_MEM_READ_ONLY);
+void NmfSolver::set_isotropic(const std::vector<float>& iso, const RadialKnots& knots) {
+  if (knots.size() != S_ || iso.size() != std::size_t(lay_.points()) * S_)
+    throw Error("NmfSolver::set_isotropic: knots do not match the layout");
+  // One host array at a time: G for the F update, then its exit-major copy for the H update.
+  G_ = cl::Buffer();
+  G_ = rt_.upload(isotropic_entries(lay_, iso, knots, false), CL_MEM_READ_ONLY);
+  Gt_ = cl::Buffer();
+  Gt_ = rt_.upload(isotropic_entries(lay_, iso, knots, true), CL_MEM_READ_ONLY);
+}
+
+void NmfSolver::set_loss(NmfLoss loss, double c_sparse) {
+  loss_ = loss;
+  c_sparse_ = static_cast<float>(c_sparse);
 }
 
 void NmfSolver::set_factors(const std::vector<float>& F, const std::vector<float>& H) {
@@ -59,15 +79,16 @@ void NmfSolver::get_factors(std::vector<float>& F, std::vector<float>& H) {
   rt_.read(H_, H);
 }
 
-void NmfSolver::set_geometry(cl::Kernel& k, unsigned first) const {
-  const int args[8] = {lay_.W, lay_.H, lay_.R, lay_.Wv, lay_.Wp, static_cast<int>(lay_.fplane()),
-                       static_cast<int>(lay_.eplane()), lay_.guard};
-  for (unsigned a = 0; a < 8; ++a) k.arg(first + a, args[a]);
+void NmfSolver::set_common(cl::Kernel& k, const cl::Buffer& G) const {
+  k.arg(0, P_).arg(1, G).arg(2, off_);
+  const int args[7] = {lay_.W, lay_.H, lay_.R, lay_.Wp, lay_.top, lay_.K8, lay_.guard};
+  for (unsigned a = 0; a < 7; ++a) k.arg(3 + a, args[a]);
+  k.arg(10, c_sparse_).arg(11, cl_int(loss_ == NmfLoss::GKL ? 1 : 0));
 }
 
-double NmfSolver::sum_partials() {
+double NmfSolver::sum_partials(std::size_t groups) {
   // Second pass of the reduction: a few hundred group sums, added in double on the host.
-  std::vector<float> p(groups_);
+  std::vector<float> p(groups);
   rt_.read(partial_, p);
   double s = 0;
   for (float v : p) s += v;
@@ -78,12 +99,11 @@ double NmfSolver::run_objective(bool write_fh) {
   if (write_fh && fh_.bytes() == 0) fh_ = rt_.alloc(lay_.entry_floats() * sizeof(float));
   if (write_fh) rt_.fill_zero(fh_);
   cl::Kernel& k = k_obj_;
-  k.arg(0, q_).arg(1, w_).arg(2, F_).arg(3, H_);
-  set_geometry(k, 4);
-  k.arg(12, write_fh ? fh_ : partial_).arg(13, int(write_fh ? 1 : 0)).arg(14, partial_);
-  k.local(15, kLocalX * kLocalY * sizeof(float));
-  rt_.launch(k, global_, local_);
-  return sum_partials();
+  set_common(k, G_);
+  k.arg(12, F_).arg(13, H_).arg(14, write_fh ? fh_ : partial_).arg(15, int(write_fh ? 1 : 0)).arg(16, partial_);
+  k.local(17, kLocalX * kLocalY * sizeof(float));
+  rt_.launch(k, global_obj_, local_);
+  return sum_partials(groups_);
 }
 
 double NmfSolver::objective() { return run_objective(false); }
@@ -95,16 +115,18 @@ double NmfSolver::reconstruct(std::vector<float>& fh) {
   return d;
 }
 
-double NmfSolver::iterate(NmfTiming* timing) {
-  k_h_.arg(0, q_).arg(1, w_).arg(2, F_).arg(3, H_);
-  set_geometry(k_h_, 4);
+double NmfSolver::iterate(bool with_objective, NmfTiming* timing) {
+  // H update: own rows H, neighbour rows F, weights from the exit-major Gt; no objective.
+  set_common(k_h_, Gt_);
+  k_h_.arg(12, H_).arg(13, F_).arg(14, cl_int(0)).arg(15, partial_).local(16, kLocalX * kLocalY * sizeof(float));
   const double th = rt_.launch(k_h_, global_, local_);
-  k_f_.arg(0, q_).arg(1, w_).arg(2, F_).arg(3, H_);
-  set_geometry(k_f_, 4);
-  k_f_.arg(12, partial_).local(13, kLocalX * kLocalY * sizeof(float));
+  set_common(k_f_, G_);
+  k_f_.arg(12, F_).arg(13, H_).arg(14, cl_int(with_objective ? 1 : 0)).arg(15, partial_);
+  k_f_.local(16, kLocalX * kLocalY * sizeof(float));
   const double tf = rt_.launch(k_f_, global_, local_);
   if (timing) *timing = {th, tf};
-  return sum_partials();
+  const std::size_t groups = cl::round_up(global_.x, kLocalX) / kLocalX * (cl::round_up(global_.y, kLocalY) / kLocalY);
+  return with_objective ? sum_partials(groups) : std::numeric_limits<double>::quiet_NaN();
 }
 
 void NmfSolver::normalize() {

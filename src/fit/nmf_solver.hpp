@@ -2,6 +2,7 @@
 // fit target q, the weights w and the padded factors, launches the update kernels and normalises.
 // Also the double-precision CPU references of every kernel (nmf_reference.cpp), used by the tests.
 #pragma once
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -9,8 +10,31 @@
 #include "cl/runtime.hpp"
 #include "fit/nmf_layout.hpp"
 #include "lucent/context.hpp"
+#include "lucent/fit.hpp"
+#include "lucent/model.hpp"
 
 namespace lucent::fit {
+
+/// What the NMF of one channel fits (host arrays, NmfLayout shapes): the symmetrised profile P
+/// [i][K8] with -1 off the sample, the isotropic knots [i][S], and how target and weight follow
+/// from them (eq. 2): q = max(P / G - c_sparse, eps), w = G (GKL) or 1 (Residual) on Omega.
+struct NmfData {
+  const std::vector<float>* P = nullptr;
+  const std::vector<float>* iso = nullptr;
+  RadialKnots knots;
+  NmfLoss loss = NmfLoss::GKL;
+  double c_sparse = 0;
+};
+
+/// Target q and weight w of one entry with profile value p and isotropic value g (0, 0 off Omega).
+inline void nmf_target(double p, double g, double c_sparse, NmfLoss loss, double& q, double& w) {
+  if (p >= 0 && g > 0) {
+    q = std::max(p / g - c_sparse, 1e-16);  // §III-C: max(P - c_sparse, eps), on the residual P / G
+    w = loss == NmfLoss::GKL ? g : 1.0;
+  } else {
+    q = w = 0;
+  }
+}
 
 /// Device seconds of the launches of one iteration (0 without a profiling context).
 struct NmfTiming {
@@ -19,25 +43,32 @@ struct NmfTiming {
 
 class NmfSolver {
  public:
-  /// Builds the kernels for `layout.T` (cached per process by the runtime).
-  NmfSolver(const Context& ctx, const NmfLayout& layout);
+  /// Builds the kernels for `layout.T` terms and `knots` radial knots (cached by the runtime).
+  NmfSolver(const Context& ctx, const NmfLayout& layout, int knots);
 
   const NmfLayout& layout() const { return lay_; }
 
-  /// Upload the fit target q and its weights w (each layout.entry_floats() floats; both 0 off
-  /// Omega). Separate calls so the caller can free one host array before building the other.
-  void set_target(const float* q);
-  void set_weights(const float* w);
-  void set_data(const float* q, const float* w) { set_target(q); set_weights(w); }
+  /// Uploads the profile P (layout.entry_floats(); -1 off the sample). Replaces the previous one.
+  void set_profiles(const std::vector<float>& P);
+  /// Uploads the isotropic term G(x, x+d) from the knots (points x S) and their radii, entry-major
+  /// for the F update and exit-major for the H update.
+  void set_isotropic(const std::vector<float>& iso, const RadialKnots& knots);
+  void set_loss(NmfLoss loss, double c_sparse);
+  void set_data(const NmfData& d) {
+    set_profiles(*d.P);
+    set_isotropic(*d.iso, d.knots);
+    set_loss(d.loss, d.c_sparse);
+  }
   /// Uploads padded F and H (each layout.factor_floats(); the padding must be 0).
   void set_factors(const std::vector<float>& F, const std::vector<float>& H);
   void get_factors(std::vector<float>& F, std::vector<float>& H);
 
   /// D(F, H) = sum_Omega w (FH - q + q log(q / FH)) of the current factors.
   double objective();
-  /// One multiplicative iteration: H update, then F update. Returns D(F_old, H_new), the objective
-  /// between the two half steps (non-increasing from iteration to iteration, like D itself).
-  double iterate(NmfTiming* timing = nullptr);
+  /// One multiplicative iteration: H update, then F update. With `with_objective` returns
+  /// D(F_old, H_new), the objective between the two half steps (non-increasing from iteration to
+  /// iteration, like D itself); without it (saves the log of every entry) returns NaN.
+  double iterate(bool with_objective = true, NmfTiming* timing = nullptr);
   /// Rescales every column of F to mean 1 over the sample's points and the matching row of H by
   /// the inverse, so FH (and D) is unchanged while F and H stay well scaled.
   void normalize();
@@ -50,28 +81,32 @@ class NmfSolver {
 
  private:
   double run_objective(bool write_fh);
-  double sum_partials();
-  void set_geometry(cl::Kernel& k, unsigned first) const;
+  double sum_partials(std::size_t groups);
+  /// Sets the COMMON_ARGS of kernels/nmf.cl (arguments 0..9) with isotropic entries G.
+  void set_common(cl::Kernel& k, const cl::Buffer& G) const;
 
   cl::Runtime& rt_;
   NmfLayout lay_;
   cl::Kernel k_obj_, k_h_, k_f_;
-  cl::Buffer q_, w_, F_, H_, fh_, partial_;
-  cl::Range global_, local_;
+  int S_;
+  NmfLoss loss_ = NmfLoss::GKL;
+  float c_sparse_ = 0;
+  cl::Buffer P_, G_, Gt_, F_, H_, fh_, partial_, off_;
+  cl::Range global_, global_obj_, local_;
   std::size_t groups_ = 0;
 };
 
 // ---- double-precision CPU references of the kernels (same layout, same formulas) -------------
 
 /// The objective D of nmf_objective; `fh` (optional) gets FH on Omega.
-double reference_objective(const NmfLayout& lay, const std::vector<float>& q, const std::vector<float>& w,
-                           const std::vector<float>& F, const std::vector<float>& H, std::vector<double>* fh = nullptr);
-/// nmf_update_h: returns the new H (padded layout).
-std::vector<double> reference_update_h(const NmfLayout& lay, const std::vector<float>& q, const std::vector<float>& w,
-                                       const std::vector<float>& F, const std::vector<float>& H);
-/// nmf_update_f: returns the new F; `objective` gets D(F, H) of the inputs.
-std::vector<double> reference_update_f(const NmfLayout& lay, const std::vector<float>& q, const std::vector<float>& w,
-                                       const std::vector<float>& F, const std::vector<float>& H, double* objective);
+double reference_objective(const NmfLayout& lay, const NmfData& d, const std::vector<float>& F,
+                           const std::vector<float>& H, std::vector<double>* fh = nullptr);
+/// nmf_update_h, written as the definition (sum over the entries (i, k) whose exit is j): the new H.
+std::vector<double> reference_update_h(const NmfLayout& lay, const NmfData& d, const std::vector<float>& F,
+                                       const std::vector<float>& H);
+/// nmf_update_f: the new F; `objective` gets D(F, H) of the inputs.
+std::vector<double> reference_update_f(const NmfLayout& lay, const NmfData& d, const std::vector<float>& F,
+                                       const std::vector<float>& H, double* objective);
 
 /// Deterministic initial factors: F ~ U(0.5, 1.5), H ~ U(0.5, 1.5) / T on the sample's points (so
 /// FH ~ 1, the size of the residual Q), 0 on the padding. Depends only on (seed, channel, t, point).
