@@ -159,6 +159,8 @@ std::uint64_t splitmix64(std::uint64_t z) {
   return z ^ (z >> 31);
 }
 // Uniform in [0, 1) from a hash of the identifiers: independent of layout and evaluation order.
+constexpr double kInitSpread = 0.2;
+
 double uniform(std::uint64_t seed, std::uint64_t a, std::uint64_t b, std::uint64_t c) {
   const std::uint64_t h = splitmix64(splitmix64(splitmix64(seed ^ (a << 48)) ^ (b << 32)) ^ c);
   return double(h >> 11) * 0x1.0p-53;
@@ -173,8 +175,9 @@ void initial_factors(const NmfLayout& lay, std::uint64_t seed, int channel, std:
     for (int y = 0; y < lay.H; ++y)
       for (int x = 0; x < lay.W; ++x) {
         const std::uint64_t p = std::uint64_t(y) * lay.W + x;
-        F[lay.factor(t, x, y)] = static_cast<float>(0.5 + uniform(seed, 2 * channel, t, p));
-        H[lay.factor(t, x, y)] = static_cast<float>((0.5 + uniform(seed, 2 * channel + 1, t, p)) / lay.T);
+        // FH starts within ~10% of 1, the isotropic term alone: the fit can only improve on it.
+        F[lay.factor(t, x, y)] = static_cast<float>(1.0 + kInitSpread * (uniform(seed, 2 * channel, t, p) - 0.5));
+        H[lay.factor(t, x, y)] = static_cast<float>((1.0 + kInitSpread * (uniform(seed, 2 * channel + 1, t, p) - 0.5)) / lay.T);
       }
 }
 

@@ -108,8 +108,8 @@ std::vector<double> reference_update_h(const NmfLayout& lay, const NmfData& d, c
 std::vector<double> reference_update_f(const NmfLayout& lay, const NmfData& d, const std::vector<float>& F,
                                        const std::vector<float>& H, double* objective);
 
-/// Deterministic initial factors: F ~ U(0.5, 1.5), H ~ U(0.5, 1.5) / T on the sample's points (so
-/// FH ~ 1, the size of the residual Q), 0 on the padding. Depends only on (seed, channel, t, point).
+/// Deterministic initial factors: F ~ U(0.9, 1.1), H ~ U(0.9, 1.1) / T on the sample's points (so
+/// FH ~ 1: the isotropic term alone, the size of the residual Q), 0 on the padding. Depends only on (seed, channel, t, point).
 void initial_factors(const NmfLayout& lay, std::uint64_t seed, int channel, std::vector<float>& F,
                      std::vector<float>& H);
 
