@@ -17,10 +17,11 @@ const char* const kRGB[kChannels] = {"R", "G", "B"};
 std::string layer(const std::string& base, int index, int c) { return base + "." + std::to_string(index) + "." + kRGB[c]; }
 std::string edit_layer(const char* what, int c) { return std::string("edit.") + what + "." + kRGB[c]; }
 
-std::vector<float> stats3(const std::array<ErrorStats, kChannels>& s) {
-  std::vector<float> v;
-  for (const auto& e : s) v.insert(v.end(), {float(e.min), float(e.avg), float(e.max)});
-  return v;
+// Error statistics as three double attributes <name>.min/.avg/.max (doubles: exact round trip).
+void put_stats(Attributes& a, const std::string& name, const ErrorStats& e) {
+  a[name + ".min"] = e.min;
+  a[name + ".avg"] = e.avg;
+  a[name + ".max"] = e.max;
 }
 
 Attributes model_attributes(const Model& m) {
@@ -41,17 +42,20 @@ Attributes model_attributes(const Model& m) {
                {"lucent.fit.seed", std::to_string(f.seed)},  // EXR has no 64-bit integer attribute
                {"lucent.fit.max_iterations", f.max_iterations},
                {"lucent.fit.tolerance", f.tolerance},
-               {"lucent.fit.iterations", std::vector<float>(f.iterations.begin(), f.iterations.end())},
-               {"lucent.fit.objective", std::vector<float>(f.objective.begin(), f.objective.end())},
                {"lucent.fit.seconds", f.seconds},
                {"lucent.error.valid", int(e.valid ? 1 : 0)}};
+  for (int c = 0; c < kChannels; ++c) {
+    a[std::string("lucent.fit.iterations.") + kRGB[c]] = f.iterations[c];
+    a[std::string("lucent.fit.objective.") + kRGB[c]] = f.objective[c];
+  }
   if (e.valid) {
-    a["lucent.error.l1"] = std::vector<float>{float(e.l1.min), float(e.l1.avg), float(e.l1.max)};
-    a["lucent.error.l2"] = std::vector<float>{float(e.l2.min), float(e.l2.avg), float(e.l2.max)};
+    put_stats(a, "lucent.error.l1", e.l1);
+    put_stats(a, "lucent.error.l2", e.l2);
     a["lucent.error.l2_global"] = e.l2_global;
-    a["lucent.error.l1_channel"] = stats3(e.l1_channel);
-    a["lucent.error.l2_global_channel"] =
-        std::vector<float>(e.l2_global_channel.begin(), e.l2_global_channel.end());
+    for (int c = 0; c < kChannels; ++c) {
+      put_stats(a, std::string("lucent.error.l1.") + kRGB[c], e.l1_channel[c]);
+      a[std::string("lucent.error.l2_global.") + kRGB[c]] = e.l2_global_channel[c];
+    }
   }
   return a;
 }
@@ -78,7 +82,8 @@ void write_model(const std::string& path, const Model& m) {
       for (int i = 0; i < N; ++i) pf[i] = f.f(i, t);
       img.planes[layer("H", t, c)].assign(f.H.begin() + std::size_t(t) * N, f.H.begin() + std::size_t(t + 1) * N);
     }
-    if (!m.edits.identity()) {
+    // Maps only for the channels that have them (an unedited model stores none).
+    if (!m.edits.albedo_scale[c].empty() || !m.edits.range_scale[c].empty()) {
       std::vector<float>& pa = img.planes[edit_layer("albedo", c)];
       std::vector<float>& pr = img.planes[edit_layer("range", c)];
       for (int i = 0; i < N; ++i) {
@@ -100,32 +105,22 @@ void read_fit_facts(const exr::Reader& r, FitFacts& f) {
   f.max_iterations = r.int_attr("lucent.fit.max_iterations", 0);
   f.tolerance = r.double_attr("lucent.fit.tolerance", 0.0);
   f.seconds = r.double_attr("lucent.fit.seconds", 0.0);
-  if (r.has("lucent.fit.iterations")) {
-    const auto v = r.floats_attr("lucent.fit.iterations");
-    for (int c = 0; c < kChannels && c < int(v.size()); ++c) f.iterations[c] = int(v[c]);
-  }
-  if (r.has("lucent.fit.objective")) {
-    const auto v = r.floats_attr("lucent.fit.objective");
-    for (int c = 0; c < kChannels && c < int(v.size()); ++c) f.objective[c] = v[c];
+  for (int c = 0; c < kChannels; ++c) {
+    f.iterations[c] = r.int_attr(std::string("lucent.fit.iterations.") + kRGB[c], 0);
+    f.objective[c] = r.double_attr(std::string("lucent.fit.objective.") + kRGB[c], 0.0);
   }
   ModelErrors& e = f.errors;
   e.valid = r.int_attr("lucent.error.valid", 0) != 0;
   if (!e.valid) return;
-  auto triple = [&](const char* name) {
-    const auto v = r.floats_attr(name);
-    if (v.size() != 3) throw InputError(r.path(), std::string("attribute ") + name, "must hold 3 values (min, avg, max)");
-    return ErrorStats{v[0], v[1], v[2]};
+  auto stats = [&](const std::string& name) {
+    return ErrorStats{r.double_attr(name + ".min"), r.double_attr(name + ".avg"), r.double_attr(name + ".max")};
   };
-  e.l1 = triple("lucent.error.l1");
-  e.l2 = triple("lucent.error.l2");
+  e.l1 = stats("lucent.error.l1");
+  e.l2 = stats("lucent.error.l2");
   e.l2_global = r.double_attr("lucent.error.l2_global");
-  const auto ch = r.floats_attr("lucent.error.l1_channel");
-  const auto g = r.floats_attr("lucent.error.l2_global_channel");
-  if (ch.size() != 3 * kChannels || g.size() != kChannels)
-    throw InputError(r.path(), "attribute lucent.error.l1_channel", "per-channel errors have the wrong length");
   for (int c = 0; c < kChannels; ++c) {
-    e.l1_channel[c] = {ch[3 * c], ch[3 * c + 1], ch[3 * c + 2]};
-    e.l2_global_channel[c] = g[c];
+    e.l1_channel[c] = stats(std::string("lucent.error.l1.") + kRGB[c]);
+    e.l2_global_channel[c] = r.double_attr(std::string("lucent.error.l2_global.") + kRGB[c]);
   }
 }
 
