@@ -1,0 +1,127 @@
+// Synthetic acquisition (DESIGN §1.6, docs/acquisition.md): a Monte Carlo simulator of a pencil
+// beam entering a heterogeneous translucent slab at every pixel centre, tallying where the light
+// leaves the top surface into a Sample (the measured diffuse BSSRDF R_d), plus the procedural
+// materials (homogeneous, chessboard, stone, jade, marble) it is usually run on.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "lucent/context.hpp"
+#include "lucent/progress.hpp"
+#include "lucent/sample.hpp"
+
+namespace lucent {
+
+using Rgb = std::array<double, 3>;
+
+/// One homogeneous constituent of a slab. Coefficients are per RGB channel in 1/mm.
+struct Medium {
+  std::string name;
+  Rgb sigma_s{};   ///< scattering coefficient, >= 0
+  Rgb sigma_a{};   ///< absorption coefficient, >= 0
+  double g = 0;    ///< Henyey-Greenstein asymmetry in (-1, 1); 0 = isotropic
+};
+
+/// A slab [0, nx*voxel_mm] x [0, ny*voxel_mm] x [0, thickness_mm] (z into the material, the lit
+/// surface at z = 0) as a grid of indices into `media`. Laterally the slab extends without end:
+/// outside the grid the outermost voxels are repeated (clamped), so a sample is a crop of a
+/// larger slab, as on a real measurement rig.
+struct Volume {
+  int nx = 0, ny = 0, nz = 0;
+  double voxel_mm = 0;           ///< lateral voxel edge
+  double thickness_mm = 0;       ///< voxel depth is thickness_mm / nz
+  std::vector<Medium> media;     ///< at most 256
+  std::vector<std::uint8_t> ids; ///< nx*ny*nz indices, x fastest, then y, then z
+
+  std::size_t index(int x, int y, int z) const {
+    return (static_cast<std::size_t>(z) * ny + static_cast<std::size_t>(y)) * nx + static_cast<std::size_t>(x);
+  }
+  const Medium& at(int x, int y, int z) const { return media[ids[index(x, y, z)]]; }
+};
+
+/// What happens to light that reaches the bottom face (z = thickness).
+enum class Bottom {
+  Matched,  ///< index-matched black backing: every photon reaching it leaves (transmission)
+  Fresnel,  ///< a free slab in air: the same Fresnel interface as the top; escapes are transmission
+};
+
+/// Default pitch and thickness (docs/acquisition.md says how much of the response the R = 17
+/// window then holds for each material and what a photon costs).
+constexpr double kDefaultPitchMm = 0.25;
+constexpr double kDefaultThicknessMm = 3.0;
+
+struct AcquireOptions {
+  /// "homogeneous", "chessboard", "stone", "jade" or "marble" (material_names()); ignored when
+  /// `volume` is set.
+  std::string material = "stone";
+  int width = 32;               ///< sample size in pixels (points), 1 .. 4096
+  int height = 0;               ///< 0 = width
+  int radius = 17;              ///< window radius R in pixels, 0 .. min(64, max(width, height))
+  std::uint64_t photons = 1024; ///< photons per entry point and channel, 1 .. 1e9
+  std::uint64_t seed = 1;       ///< photon random streams (the material pattern has its own seed)
+  double pitch_mm = kDefaultPitchMm;          ///< pixel pitch, 1e-3 .. 100 mm
+  double thickness_mm = kDefaultThicknessMm;  ///< slab thickness, 1e-3 .. 1000 mm
+  std::optional<double> eta;    ///< refractive index of the slab in 1 .. 3; default: the material's
+  Bottom bottom = Bottom::Matched;
+
+  /// The homogeneous material (defaults: Jensen et al. 2001 marble, reduced coefficients, g = 0).
+  Rgb sigma_s{2.19, 2.62, 3.00};
+  Rgb sigma_a{0.0021, 0.0041, 0.0071};
+  double g = 0;
+
+  std::uint64_t material_seed = 1;  ///< pattern of the procedural materials (grains, cracks, veins)
+  int voxels_per_pixel = 2;         ///< lateral voxel resolution of procedural materials, 1 .. 8
+  int layers = 0;                   ///< voxel layers through the thickness; 0 = about cubic voxels
+  /// A custom slab; overrides `material`, `voxels_per_pixel` and `layers`; its thickness must
+  /// equal `thickness_mm`.
+  std::shared_ptr<const Volume> volume;
+  /// Entry points per kernel launch (progress granularity, bounded tally memory); 0 = automatic.
+  int batch_points = 0;
+};
+
+/// Counters of one acquisition that are not part of the Sample (benchmarks, tests).
+struct AcquireStats {
+  std::uint64_t photons = 0;            ///< photons traced, all points and channels
+  std::uint64_t scattering_events = 0;  ///< real scattering collisions (not absorptions, not null)
+  std::uint64_t null_collisions = 0;    ///< delta-tracking null collisions
+  std::uint64_t lost_photons = 0;       ///< stopped by the collision cap (counted as absorbed)
+  double specular_reflectance = 0;      ///< Fresnel reflectance at normal entry (not in R_d)
+  double seconds = 0;                   ///< wall time of the transport (kernels and readback)
+  int batches = 0;
+  std::string device;
+};
+
+/// Names of the procedural materials, in the order docs list them.
+std::vector<std::string> material_names();
+
+/// Default refractive index of a named material (1.5 for most); throws InputError for an
+/// unknown name (listing the known ones).
+double material_eta(const std::string& name);
+
+/// The slab `options` describe: `options.volume` when set, else the procedural material on a
+/// grid of (width*voxels_per_pixel) x (height*voxels_per_pixel) x layers voxels. Deterministic
+/// for a given material_seed. Throws InputError for an unknown material or invalid options.
+Volume make_volume(const AcquireOptions& options);
+
+/// Throws InputError (naming the option) when `options` are out of the documented ranges:
+/// sizes, radius > max(width, height), photons 0 or > 1e9, negative or non-finite coefficients,
+/// coefficients above 1e4/mm, |g| >= 1, eta outside [1, 3], unknown material.
+void validate(const AcquireOptions& options);
+
+/// Simulates the acquisition on ctx's device: for every pixel centre, `photons` photons per
+/// channel enter at normal incidence (the specular reflection at entry is not traced and not in
+/// R_d: R_d is per unit power transmitted into the slab). Delta tracking with per-channel
+/// majorants, Henyey-Greenstein scattering, Fresnel top face, bottom per options.bottom.
+/// R_d(x_i, x_o) = count / (photons * pitch^2) in 1/mm^2 for exits through the pixel x_o inside
+/// the window and the sample; info gets material, photons, seed, thickness, the mean fractions
+/// in / out of the window, transmission, absorption and the device name. Deterministic for a
+/// given seed and device (integer tallies). `progress` is called after each batch of points.
+/// Throws InputError for bad options, ClError/BuildError for device failures.
+Sample acquire(Context& ctx, const AcquireOptions& options, const ProgressFn& progress = {},
+               AcquireStats* stats = nullptr);
+
+}  // namespace lucent
