@@ -10,13 +10,15 @@
 // 8 at a time, so the divisions, the log and the data loads are float8.
 //
 // Data, point-major [p][K8] (K8 = window rounded up to 8, padding marked): the symmetrised
-// profile P (-1 where the exit is outside the sample) and the isotropic term G(x, x+d) = P_x(|d|)
-// of eq. 2. The fit target and its weight are formed on the fly:
+// profile P (-1 where the exit is outside the sample), and the isotropic term G(x, x+d) = P_x(|d|)
+// of eq. 2, from the point's knots iso [p][S] and the hat weights of each offset (hat[k] = w0, w1,
+// knot s). The fit target and its weight are formed on the fly:
 //   Omega = {P >= 0, G > 0},  q = max(P / G - c_sparse, eps),  w = G (G-weighted KL) or 1 (residual).
-// Update of F at entry point i: own row F_i, neighbour rows H_{i+d_k}, data P(i,k), G(i,k).
+// Update of F at entry point i: own row F_i, neighbour rows H_{i+d_k}, data P(i,k), G from i's knots.
 // Update of H at exit point j: the entries (i, k) with i + d_k = j are, by the symmetry of P,
 // P(i, k) = P(j, mirror k) with i = j + d_{mirror k}: j's own row of P, neighbour rows F_i, and
-// Gt(j, k') = G(j + d_k', mirror k'), an exit-major copy of G. Same loop, no gathers, no atomics.
+// Gt(j, k') = G(j + d_k', mirror k'), an exit-major array (the knots of i would be a gather).
+// Same loop for both, no atomics.
 // F and H: point-major [p][TP] on a grid of Wp = W + 2R columns with a zero border (`top` rows
 // above the sample, more below), so x + d is always in bounds, also for the 8-entry chunks that
 // run past a window's first or last row; off[k] is d_k on that grid, for k past the window too.
@@ -25,8 +27,8 @@
 // Reductions: per-group tree in local memory, group partials summed on the host in double:
 // deterministic, and PoCL has no float atomics.
 
-#if !defined(TV) || !defined(NV)
-#error "TV (term vector width) and NV (vectors per row) must be defined"
+#if !defined(TV) || !defined(NV) || !defined(S)
+#error "TV (term vector width), NV (vectors per row) and S (radial knots) must be defined"
 #endif
 #define TP (TV * NV)
 
@@ -93,10 +95,24 @@ static void group_sum(float v, __local float* scratch, __global float* partial) 
   const float8 q = select((float8)(0.0f), fmax(p / g - c_sparse, NMF_EPS), in);          \
   const float8 w = select((float8)(0.0f), weighted ? g : (float8)(1.0f), in);
 
+// G_x(r_k) = w0 v[s] + w1 v[s+1] for the 8 entries k.. of the point with knots v.
+static inline float8 iso8(__global const float* v, __global const float4* h) {
+  float g[8];
+  UNROLL for (int e = 0; e < 8; ++e) {
+    const float4 w = h[e];
+    const int s = (int)w.z;
+    g[e] = w.x * v[s] + w.y * v[s + 1];
+  }
+  return vload8(0, g);
+}
+
+// G is either the exit-major array Gt (g_from_knots = 0) or unused (1: from iso and hat, whose
+// table has `guard` zero entries before k = 0 for the blocked points' chunks).
 #define COMMON_ARGS                                                                                  \
-  __global const float* restrict P, __global const float* restrict G, __global const int* restrict off, \
-      const int W, const int Hh, const int R, const int Wp, const int top, const int K8, const int guard,          \
-      const float c_sparse, const int weighted
+  __global const float* restrict P, __global const float* restrict G, __global const float* restrict iso, \
+      __global const float4* restrict hat, __global const int* restrict off, const int W, const int Hh,   \
+      const int R, const int Wp, const int top, const int K8, const int guard, const float c_sparse,    \
+      const int weighted, const int g_from_knots
 
 // Multiplicative KL update (Lee & Seung, with weights w) of the rows X of one factor against the
 // rows Y of the other:   X[p][t] <- X[p][t] * sum_k Y[p+d_k][t] w q / FH  /  sum_k Y[p+d_k][t] w
@@ -134,8 +150,10 @@ __kernel void nmf_update(COMMON_ARGS, __global float* restrict X, __global const
       float wr[PY][8], we[PY][8];
       UNROLL for (int p = 0; p < PY; ++p) {
         const int kp = k - p * side;  // this chunk in point p's own window
-        const int row = base + (p < np ? p : 0) * pstride + kp;  // a missing point reads point 0
-        const float8 pv = vload8(0, P + row), gv = vload8(0, G + row);
+        const int pp = p < np ? p : 0;  // a missing point reads point 0 (masked below)
+        const int row = base + pp * pstride + kp;
+        const float8 pv = vload8(0, P + row);
+        const float8 gv = g_from_knots ? iso8(iso + ((y0 + pp) * W + x) * S, hat + guard + kp) : vload8(0, G + row);
         const int8 lane = (int8)(0, 1, 2, 3, 4, 5, 6, 7) + kp;
         TARGET(pv, gv, (lane >= 0) & (lane < K) & (int8)(p < np ? -1 : 0))  // vector truth is -1
         const float8 fh = hsum8x8(dots[p]);
@@ -182,7 +200,8 @@ __kernel void nmf_objective(COMMON_ARGS, __global const float* restrict X, __glo
     for (int k = kb; k < ke; k += 8) {
       floatt dots[8];
       UNROLL for (int e = 0; e < 8; ++e) dots[e] = dot_row(xr, Y + (pt + off[k + e]) * TP);
-      const float8 fh = hsum8x8(dots), pv = vload8(0, P + base + k), gv = vload8(0, G + base + k);
+      const float8 fh = hsum8x8(dots), pv = vload8(0, P + base + k);
+      const float8 gv = g_from_knots ? iso8(iso + (y * W + x) * S, hat + guard + k) : vload8(0, G + base + k);
       TARGET(pv, gv, (int8)(-1))
       acc += w * (fh - q + q * log(fmax(q / (fh + NMF_EPS), NMF_TINY)));
       if (write_fh) vstore8(select((float8)(0.0f), fh, w > 0.0f), 0, fh_out + base + k);

@@ -68,6 +68,24 @@ inline int subedit_samples_for_equal_storage(int terms, int knots) { return knot
 /// the geometry (size, window radius) differs or the sample holds no energy.
 ModelErrors evaluate(const Sample& sample, const Model& model);
 
+/// The same errors between two samples of one geometry, `other` taking the reconstruction's place:
+/// e.g. two acquisitions of one material with different seeds give the noise floor.
+ModelErrors evaluate(const Sample& sample, const Sample& other);
+
+/// Timing of the NMF iteration (one channel: H update + F update, objective off) on `ctx`'s device.
+struct NmfBenchmark {
+  int terms = 0;
+  int iterations = 0;             ///< timed iterations (after one warm-up)
+  double seconds_per_iteration = 0;  ///< best of the timed iterations
+  double flops_per_iteration = 0;    ///< 12 T per valid window entry (see docs/fitting.md)
+  double gflops = 0;
+  bool device_timed = false;      ///< device (profiling) time rather than host wall time
+};
+
+/// Times `iterations` NMF iterations of channel 0 of `sample` at `terms` terms.
+NmfBenchmark time_nmf(const Context& ctx, const Sample& sample, int terms, int iterations = 5,
+                   NmfLoss loss = NmfLoss::GKL);
+
 /// R^_d of every valid window entry as a Sample of the model's geometry (for `eval --recon`).
 Sample reconstruct(const Model& model);
 

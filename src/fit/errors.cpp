@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <string>
 
 #include "fit/profile.hpp"
@@ -54,20 +55,23 @@ struct Stats {
 
 }  // namespace
 
-ModelErrors evaluate(const Sample& sample, const Model& model) {
-  check_geometry(sample, model);
+namespace {
+
+// Table-I statistics of |R - R^| where rd_hat(c, i, k, o) gives R^ at a valid entry.
+template <class Recon>
+ModelErrors error_stats(const Sample& sample, Recon&& rd_hat) {
   const int N = sample.points(), K = sample.window_size();
   // Per point and channel: sum |R - R^|, sum R, sum (R - R^)^2, sum R^2.
   std::vector<double> abs_err(std::size_t(N) * kChannels, 0.0), energy(std::size_t(N) * kChannels, 0.0),
       sq_err(std::size_t(N) * kChannels, 0.0), sq(std::size_t(N) * kChannels, 0.0);
   for (int c = 0; c < kChannels; ++c) {
-    const fit::ChannelRecon recon(model, c);
+    const auto recon = rd_hat(c);
     for (int i = 0; i < N; ++i) {
       const std::size_t b = std::size_t(i) * kChannels + c;
       for (int k = 0; k < K; ++k) {
         const int o = sample.exit_point(i, k);
         if (o < 0) continue;
-        const double r = sample.at(c, i, k), e = r - recon.rd(i, k, o);
+        const double r = sample.at(c, i, k), e = r - recon(i, k, o);
         abs_err[b] += std::fabs(e);
         energy[b] += std::fabs(r);
         sq_err[b] += e * e;
@@ -103,6 +107,23 @@ ModelErrors evaluate(const Sample& sample, const Model& model) {
     out.l2_global_channel[c] = ssc[c] > 0 ? std::sqrt(sec[c] / ssc[c]) : 0.0;
   }
   return out;
+}
+
+}  // namespace
+
+ModelErrors evaluate(const Sample& sample, const Model& model) {
+  check_geometry(sample, model);
+  return error_stats(sample, [&](int c) {
+    return [recon = std::make_shared<fit::ChannelRecon>(model, c)](int i, int k, int o) { return recon->rd(i, k, o); };
+  });
+}
+
+ModelErrors evaluate(const Sample& sample, const Sample& other) {
+  if (sample.width() != other.width() || sample.height() != other.height() || sample.radius() != other.radius())
+    throw InputError("", "", "the two samples differ in size or window radius");
+  return error_stats(sample, [&](int c) {
+    return [&other, c](int i, int k, int) { return double(other.at(c, i, k)); };
+  });
 }
 
 Sample reconstruct(const Model& model) {

@@ -107,8 +107,8 @@ Model fit_model(const Context& ctx, const Sample& sample, const FitOptions& o, c
     std::copy(iso.begin(), iso.end(), m.iso(c, 0));
     // The device forms q and w from P and the knots (eq. 2): one entry array per channel.
     solver.set_profiles(P);
+    std::vector<float>().swap(P);  // before the isotropic entries are built: one host array at a time
     solver.set_isotropic(iso, m.knots());
-    std::vector<float>().swap(P);
     std::vector<float> F, H;
     fit::initial_factors(lay, o.seed, c, F, H);
     solver.set_factors(F, H);

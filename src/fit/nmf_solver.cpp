@@ -18,8 +18,9 @@ namespace {
 // and H rows in cache.
 constexpr std::size_t kLocalX = 16, kLocalY = 1;
 
-std::string build_options(const NmfLayout& lay) {
-  return "-DTV=" + std::to_string(lay.TV) + " -DNV=" + std::to_string(lay.TP / lay.TV) + " -DPY=" + std::to_string(lay.PY);
+std::string build_options(const NmfLayout& lay, int S) {
+  return "-DTV=" + std::to_string(lay.TV) + " -DNV=" + std::to_string(lay.TP / lay.TV) + " -DPY=" + std::to_string(lay.PY) +
+         " -DS=" + std::to_string(S);
 }
 
 }  // namespace
@@ -28,7 +29,7 @@ NmfSolver::NmfSolver(const Context& ctx, const NmfLayout& layout, int knots)
     : rt_(*ctx.runtime()), lay_(layout), S_(knots) {
   if (lay_.T < 1) throw Error("NmfSolver: T must be >= 1");
   if (S_ < 2) throw Error("NmfSolver: need at least 2 knots");
-  const std::string opts = build_options(lay_);
+  const std::string opts = build_options(lay_, S_);
   k_obj_ = rt_.kernel("nmf.cl", "nmf_objective", opts);
   k_h_ = rt_.kernel("nmf.cl", "nmf_update", opts);
   k_f_ = rt_.kernel("nmf.cl", "nmf_update", opts);
@@ -53,9 +54,20 @@ void NmfSolver::set_profiles(const std::vector<float>& P) {
 void NmfSolver::set_isotropic(const std::vector<float>& iso, const RadialKnots& knots) {
   if (knots.size() != S_ || iso.size() != std::size_t(lay_.points()) * S_)
     throw Error("NmfSolver::set_isotropic: knots do not match the layout");
-  // One host array at a time: G for the F update, then its exit-major copy for the H update.
-  G_ = cl::Buffer();
-  G_ = rt_.upload(isotropic_entries(lay_, iso, knots, false), CL_MEM_READ_ONLY);
+  // Hat weights per offset, after `guard` zero entries (chunks of the blocked points start early).
+  std::vector<cl_float> hat((std::size_t(lay_.guard) + lay_.K8 + lay_.guard) * 4, 0.0f);
+  const Window win = lay_.window();
+  for (int k = 0; k < lay_.K(); ++k) {
+    const RadialKnots::Hat h = knots.hat(std::hypot(double(win.dx(k)), double(win.dy(k))));
+    float* e = hat.data() + (std::size_t(lay_.guard) + k) * 4;
+    e[0] = h.w0;
+    e[1] = h.w1;
+    e[2] = static_cast<float>(h.s);
+  }
+  hat_ = rt_.upload(hat, CL_MEM_READ_ONLY);
+  iso_ = rt_.upload(iso, CL_MEM_READ_ONLY);
+  // The F update forms G from the point's own knots; the H update reads G of the neighbours from
+  // this exit-major array (a gather of their knots would be much slower).
   Gt_ = cl::Buffer();
   Gt_ = rt_.upload(isotropic_entries(lay_, iso, knots, true), CL_MEM_READ_ONLY);
 }
@@ -79,11 +91,11 @@ void NmfSolver::get_factors(std::vector<float>& F, std::vector<float>& H) {
   rt_.read(H_, H);
 }
 
-void NmfSolver::set_common(cl::Kernel& k, const cl::Buffer& G) const {
-  k.arg(0, P_).arg(1, G).arg(2, off_);
+void NmfSolver::set_common(cl::Kernel& k, bool exit_major) const {
+  k.arg(0, P_).arg(1, Gt_).arg(2, iso_).arg(3, hat_).arg(4, off_);
   const int args[7] = {lay_.W, lay_.H, lay_.R, lay_.Wp, lay_.top, lay_.K8, lay_.guard};
-  for (unsigned a = 0; a < 7; ++a) k.arg(3 + a, args[a]);
-  k.arg(10, c_sparse_).arg(11, cl_int(loss_ == NmfLoss::GKL ? 1 : 0));
+  for (unsigned a = 0; a < 7; ++a) k.arg(5 + a, args[a]);
+  k.arg(12, c_sparse_).arg(13, cl_int(loss_ == NmfLoss::GKL ? 1 : 0)).arg(14, cl_int(exit_major ? 0 : 1));
 }
 
 double NmfSolver::sum_partials(std::size_t groups) {
@@ -99,9 +111,9 @@ double NmfSolver::run_objective(bool write_fh) {
   if (write_fh && fh_.bytes() == 0) fh_ = rt_.alloc(lay_.entry_floats() * sizeof(float));
   if (write_fh) rt_.fill_zero(fh_);
   cl::Kernel& k = k_obj_;
-  set_common(k, G_);
-  k.arg(12, F_).arg(13, H_).arg(14, write_fh ? fh_ : partial_).arg(15, int(write_fh ? 1 : 0)).arg(16, partial_);
-  k.local(17, kLocalX * kLocalY * sizeof(float));
+  set_common(k, false);
+  k.arg(15, F_).arg(16, H_).arg(17, write_fh ? fh_ : partial_).arg(18, int(write_fh ? 1 : 0)).arg(19, partial_);
+  k.local(20, kLocalX * kLocalY * sizeof(float));
   rt_.launch(k, global_obj_, local_);
   return sum_partials(groups_);
 }
@@ -116,13 +128,13 @@ double NmfSolver::reconstruct(std::vector<float>& fh) {
 }
 
 double NmfSolver::iterate(bool with_objective, NmfTiming* timing) {
-  // H update: own rows H, neighbour rows F, weights from the exit-major Gt; no objective.
-  set_common(k_h_, Gt_);
-  k_h_.arg(12, H_).arg(13, F_).arg(14, cl_int(0)).arg(15, partial_).local(16, kLocalX * kLocalY * sizeof(float));
+  // H update: own rows H, neighbour rows F, G from the exit-major Gt; no objective.
+  set_common(k_h_, true);
+  k_h_.arg(15, H_).arg(16, F_).arg(17, cl_int(0)).arg(18, partial_).local(19, kLocalX * kLocalY * sizeof(float));
   const double th = rt_.launch(k_h_, global_, local_);
-  set_common(k_f_, G_);
-  k_f_.arg(12, F_).arg(13, H_).arg(14, cl_int(with_objective ? 1 : 0)).arg(15, partial_);
-  k_f_.local(16, kLocalX * kLocalY * sizeof(float));
+  set_common(k_f_, false);
+  k_f_.arg(15, F_).arg(16, H_).arg(17, cl_int(with_objective ? 1 : 0)).arg(18, partial_);
+  k_f_.local(19, kLocalX * kLocalY * sizeof(float));
   const double tf = rt_.launch(k_f_, global_, local_);
   if (timing) *timing = {th, tf};
   const std::size_t groups = cl::round_up(global_.x, kLocalX) / kLocalX * (cl::round_up(global_.y, kLocalY) / kLocalY);

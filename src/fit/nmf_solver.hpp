@@ -50,8 +50,8 @@ class NmfSolver {
 
   /// Uploads the profile P (layout.entry_floats(); -1 off the sample). Replaces the previous one.
   void set_profiles(const std::vector<float>& P);
-  /// Uploads the isotropic term G(x, x+d) from the knots (points x S) and their radii, entry-major
-  /// for the F update and exit-major for the H update.
+  /// Uploads the isotropic knots (points x S) with the hat weights of their radii (the F update
+  /// forms G from them) and G(x, x+d) exit-major for the H update.
   void set_isotropic(const std::vector<float>& iso, const RadialKnots& knots);
   void set_loss(NmfLoss loss, double c_sparse);
   void set_data(const NmfData& d) {
@@ -82,8 +82,8 @@ class NmfSolver {
  private:
   double run_objective(bool write_fh);
   double sum_partials(std::size_t groups);
-  /// Sets the COMMON_ARGS of kernels/nmf.cl (arguments 0..9) with isotropic entries G.
-  void set_common(cl::Kernel& k, const cl::Buffer& G) const;
+  /// Sets the COMMON_ARGS of kernels/nmf.cl (arguments 0..14); `exit_major` takes G from Gt.
+  void set_common(cl::Kernel& k, bool exit_major) const;
 
   cl::Runtime& rt_;
   NmfLayout lay_;
@@ -91,7 +91,7 @@ class NmfSolver {
   int S_;
   NmfLoss loss_ = NmfLoss::GKL;
   float c_sparse_ = 0;
-  cl::Buffer P_, G_, Gt_, F_, H_, fh_, partial_, off_;
+  cl::Buffer P_, Gt_, iso_, hat_, F_, H_, fh_, partial_, off_;
   cl::Range global_, global_obj_, local_;
   std::size_t groups_ = 0;
 };

@@ -55,6 +55,7 @@ void add_bench_command(CLI::App& app) {
   peak->add_flag("--no-host", pa->no_host, "Skip the plain C++ host loop");
   peak->add_option("--repeats", pa->repeats, "Timed launches per probe (best counts)")->check(CLI::Range(1, 1000));
   peak->callback([pa] { run_peak(*pa); });
+  add_bench_nmf(*bench);
 }
 
 }  // namespace lucent::cli

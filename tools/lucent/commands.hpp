@@ -9,5 +9,9 @@ void add_devices_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
 void add_import_command(CLI::App& app);
 void add_info_command(CLI::App& app);
+void add_fit_command(CLI::App& app);
+void add_eval_command(CLI::App& app);
+/// `bench nmf` (cmd_bench_nmf.cpp), registered by add_bench_command().
+void add_bench_nmf(CLI::App& bench);
 
 }  // namespace lucent::cli

@@ -1,0 +1,134 @@
+// `lucent bench nmf --sample S.exr --terms 1,2,4,...`: per term count the NMF iteration time,
+// GFLOP/s and fraction of the device's measured fp32 peak, the fit (all channels, to convergence),
+// its Table-I errors against SubEdit at equal storage, sizes, and the noise floor of the data.
+#include <fmt/core.h>
+
+#include <cstdio>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+#include "lucent/bench.hpp"
+#include "lucent/fit.hpp"
+#include "lucent/io.hpp"
+#include "model_report.hpp"
+#include "progress_bar.hpp"
+
+namespace lucent::cli {
+
+namespace {
+
+struct BenchNmfArgs {
+  std::string sample, noise_sample, loss = "gkl";
+  std::vector<int> terms{1, 2, 4, 8, 10, 16, 20, 32};
+  int iterations = 300, timing_iterations = 5;
+  bool json = false, no_subedit = false, quiet = false;
+};
+
+nlohmann::json err_json(const ModelErrors& e) {
+  auto st = [](const ErrorStats& s) { return nlohmann::json{{"min", s.min}, {"avg", s.avg}, {"max", s.max}}; };
+  return {{"l1", st(e.l1)}, {"l2", st(e.l2)}, {"l2_global", e.l2_global}};
+}
+
+struct Row {
+  int T = 0;
+  NmfBenchmark timing;
+  Model ours, sub;
+};
+
+void run_bench_nmf(const BenchNmfArgs& a) {
+  const Sample s = read_atlas(a.sample);
+  check_fittable(s, a.sample);
+  const Context ctx = Context::from_env(true);  // profiling: device time per launch
+  const PeakResult peak = measure_peak(ctx);
+  ModelErrors noise;
+  if (!a.noise_sample.empty()) noise = evaluate(s, read_atlas(a.noise_sample));
+
+  std::vector<Row> rows;
+  for (int T : a.terms) {
+    Row r;
+    r.T = T;
+    r.timing = time_nmf(ctx, s, T, a.timing_iterations, nmf_loss_from_string(a.loss));
+    FitOptions o;
+    o.terms = T;
+    o.max_iterations = a.iterations;
+    o.loss = nmf_loss_from_string(a.loss);
+    {
+      ProgressBar bar(fmt::format("fit T={}", T), 1.0, "", a.quiet);
+      r.ours = fit_model(ctx, s, o, bar.fn());
+    }
+    if (!a.no_subedit) {
+      SubEditOptions so;
+      so.samples = subedit_samples_for_equal_storage(T, o.knots);
+      ProgressBar bar(fmt::format("subedit S={}", so.samples), 1.0, "", a.quiet);
+      r.sub = fit_subedit(s, so, bar.fn());
+    }
+    rows.push_back(std::move(r));
+  }
+
+  const std::size_t orig = original_bytes(s);
+  if (a.json) {
+    nlohmann::json j = {{"benchmark", "nmf"}, {"device", ctx.device().device_name},
+                        {"peak_gflops", peak.fma_gflops}, {"sample", a.sample},
+                        {"width", s.width()}, {"height", s.height()}, {"radius", s.radius()},
+                        {"valid_entries", s.valid_entries()}, {"original_bytes", orig}, {"loss", a.loss},
+                        {"flop_count", "12 T per valid window entry per iteration and channel"}};
+    if (noise.valid) j["noise_floor"] = err_json(noise);
+    for (const Row& r : rows) {
+      nlohmann::json row = {{"terms", r.T}, {"seconds_per_iteration", r.timing.seconds_per_iteration},
+                            {"gflops", r.timing.gflops}, {"fraction_of_peak", r.timing.gflops / peak.fma_gflops},
+                            {"device_timed", r.timing.device_timed}, {"fit_seconds", r.ours.fit.seconds},
+                            {"iterations", r.ours.fit.iterations}, {"factored_bytes", r.ours.factored_bytes()},
+                            {"ratio", double(orig) / double(r.ours.factored_bytes())},
+                            {"ours", err_json(r.ours.fit.errors)}};
+      if (!a.no_subedit)
+        row["subedit"] = {{"samples", r.sub.knot_count()}, {"factored_bytes", r.sub.factored_bytes()},
+                          {"seconds", r.sub.fit.seconds}, {"errors", err_json(r.sub.fit.errors)}};
+      j["rows"].push_back(row);
+    }
+    std::puts(j.dump(2).c_str());
+    return;
+  }
+  fmt::print("device: {} (fp32 peak {:.1f} GFLOP/s measured)\n", ctx.device().device_name, peak.fma_gflops);
+  fmt::print("sample: {} {}x{} R={}, {} valid entries ({:.1f} MiB); loss {}; flops: 12 T per entry and iteration\n",
+             a.sample, s.width(), s.height(), s.radius(), s.valid_entries(), mib(double(orig)), a.loss);
+  if (noise.valid)
+    fmt::print("noise floor (vs {}): L1 {:.4f}/{:.4f}/{:.4f}  L2 {:.4f}\n", a.noise_sample, noise.l1.min,
+               noise.l1.avg, noise.l1.max, noise.l2_global);
+  fmt::print("{:>4} {:>9} {:>8} {:>6} {:>8} {:>11} {:>9} {:>6}  {:<22} {:<22}\n", "T", "s/iter", "GFLOP/s", "peak",
+             "fit s", "iters RGB", "fact MiB", "ratio", "ours L1 min/avg/max", "SubEdit L1 min/avg/max");
+  for (const Row& r : rows) {
+    const auto& e = r.ours.fit.errors.l1;
+    const std::string sub = a.no_subedit ? "-" : fmt::format("{:.4f}/{:.4f}/{:.4f}", r.sub.fit.errors.l1.min,
+                                                             r.sub.fit.errors.l1.avg, r.sub.fit.errors.l1.max);
+    fmt::print("{:>4} {:>9.4f} {:>8.1f} {:>5.0f}% {:>8.1f} {:>11} {:>9.2f} {:>6.1f}  {:<22} {:<22}\n", r.T,
+               r.timing.seconds_per_iteration, r.timing.gflops, 100 * r.timing.gflops / peak.fma_gflops,
+               r.ours.fit.seconds,
+               fmt::format("{}/{}/{}", r.ours.fit.iterations[0], r.ours.fit.iterations[1], r.ours.fit.iterations[2]),
+               mib(double(r.ours.factored_bytes())), double(orig) / double(r.ours.factored_bytes()),
+               fmt::format("{:.4f}/{:.4f}/{:.4f}", e.min, e.avg, e.max), sub);
+  }
+}
+
+}  // namespace
+
+void add_bench_nmf(CLI::App& bench) {
+  auto* cmd = bench.add_subcommand("nmf", "NMF iteration speed, fit time and Table-I errors per term count");
+  auto a = std::make_shared<BenchNmfArgs>();
+  cmd->add_option("--sample", a->sample, "Sample atlas (.exr)")->required();
+  cmd->add_option("--terms", a->terms, "Term counts, comma separated")->delimiter(',')->capture_default_str()
+      ->check(CLI::Range(1, kMaxTerms));
+  cmd->add_option("--noise-sample", a->noise_sample, "Second acquisition of the same material (other seed)");
+  cmd->add_option("--iterations", a->iterations, "Iteration cap of each fit")->capture_default_str();
+  cmd->add_option("--timing-iterations", a->timing_iterations, "Timed iterations per T (best counts)")
+      ->capture_default_str()->check(CLI::Range(1, 1000));
+  cmd->add_option("--loss", a->loss, "gkl or residual")->capture_default_str()->check(CLI::IsMember({"gkl", "residual"}));
+  cmd->add_flag("--no-subedit", a->no_subedit, "Skip the SubEdit fits");
+  cmd->add_flag("--json", a->json, "Machine-readable results on stdout");
+  cmd->add_flag("-q,--quiet", a->quiet, "No progress bars");
+  cmd->callback([a] { run_bench_nmf(*a); });
+}
+
+}  // namespace lucent::cli

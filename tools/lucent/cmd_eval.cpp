@@ -1,0 +1,86 @@
+// `lucent eval sample.exr model.exr [more models] [--json] [--recon recon.exr] [--per-channel]`:
+// the Table-I comparison (DESIGN §1.3) of any number of models (ours, SubEdit) against the
+// measured sample; --recon writes the first model's reconstruction R^_d as a sample atlas.
+#include <cstdio>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+#include "lucent/error.hpp"
+#include "lucent/fit.hpp"
+#include "lucent/io.hpp"
+#include "lucent/model_io.hpp"
+#include "model_report.hpp"
+
+namespace lucent::cli {
+
+namespace {
+
+struct EvalArgs {
+  std::string sample, recon;
+  std::vector<std::string> models;
+  bool json = false, per_channel = false;
+};
+
+void check_match(const Sample& s, const Model& m, const std::string& sample_path, const std::string& model_path) {
+  if (s.width() != m.width() || s.height() != m.height())
+    throw InputError(model_path, "",
+                     "model is " + std::to_string(m.width()) + "x" + std::to_string(m.height()) + " points but " +
+                         sample_path + " is " + std::to_string(s.width()) + "x" + std::to_string(s.height()));
+  if (s.radius() != m.radius())
+    throw InputError(model_path, "",
+                     "model window radius " + std::to_string(m.radius()) + " differs from " + sample_path + "'s " +
+                         std::to_string(s.radius()));
+}
+
+void run_eval(const EvalArgs& a) {
+  std::vector<std::string> warnings;
+  const Sample s = read_atlas(a.sample, &warnings);
+  for (const auto& w : warnings) std::fprintf(stderr, "lucent: warning: %s\n", w.c_str());
+  check_fittable(s, a.sample);  // an all-zero sample has no relative error
+  // Read and check every model before the (slower) evaluation.
+  std::vector<Model> models;
+  for (const auto& path : a.models) {
+    models.push_back(read_model(path));
+    check_match(s, models.back(), a.sample, path);
+  }
+  std::vector<ModelRow> rows;
+  for (std::size_t n = 0; n < models.size(); ++n) rows.push_back({a.models[n], &models[n], evaluate(s, models[n])});
+  if (!a.recon.empty()) write_atlas(a.recon, reconstruct(models.front()));
+
+  const std::size_t orig = original_bytes(s);
+  if (a.json) {
+    nlohmann::json j = {{"sample", a.sample},
+                        {"width", s.width()},
+                        {"height", s.height()},
+                        {"radius", s.radius()},
+                        {"valid_entries", s.valid_entries()},
+                        {"original_bytes", orig},
+                        {"warnings", warnings}};
+    for (const auto& r : rows) j["models"].push_back(model_json(r, orig, a.per_channel));
+    if (!a.recon.empty()) j["recon"] = a.recon;
+    std::puts(j.dump(2).c_str());
+    return;
+  }
+  std::printf("sample %s: %dx%d points, R = %d, %zu valid window entries\n", a.sample.c_str(), s.width(), s.height(),
+              s.radius(), s.valid_entries());
+  print_table(rows, orig, a.per_channel);
+  if (!a.recon.empty()) std::printf("wrote the reconstruction of %s to %s\n", a.models.front().c_str(), a.recon.c_str());
+}
+
+}  // namespace
+
+void add_eval_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("eval", "Table-I errors and sizes of models against a sample atlas");
+  auto a = std::make_shared<EvalArgs>();
+  cmd->add_option("sample", a->sample, "Sample atlas (.exr)")->required();
+  cmd->add_option("models", a->models, "Model files (.exr), ours or SubEdit")->required();
+  cmd->add_option("--recon", a->recon, "Write the first model's reconstruction as a sample atlas");
+  cmd->add_flag("--json", a->json, "Machine-readable results on stdout");
+  cmd->add_flag("--per-channel", a->per_channel, "Errors per channel too");
+  cmd->callback([a] { run_eval(*a); });
+}
+
+}  // namespace lucent::cli
