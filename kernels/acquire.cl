@@ -78,7 +78,7 @@ INLINE void scatter_dir(floatv* wx, floatv* wy, floatv* wz, floatv ct, floatv ph
   const intv pole = fabs(*wz) > 0.99999f;
   floatv nx = select(st * (*wx * *wz * cp - *wy * sp) / r + *wx * ct, st * cp, pole);
   floatv ny = select(st * (*wy * *wz * cp + *wx * sp) / r + *wy * ct, st * sp, pole);
-  floatv nz = select(-st * cp * r + *wz * ct, copysign(ct, *wz), pole);
+  floatv nz = select(-st * cp * r + *wz * ct, select(-ct, ct, *wz > 0.0f), pole);  // about +-z
   const floatv inv = rsqrt(nx * nx + ny * ny + nz * nz);
   *wx = select(*wx, nx * inv, take);
   *wy = select(*wy, ny * inv, take);

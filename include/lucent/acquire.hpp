@@ -89,6 +89,10 @@ struct AcquireStats {
   std::uint64_t scattering_events = 0;  ///< real scattering collisions (not absorptions, not null)
   std::uint64_t null_collisions = 0;    ///< delta-tracking null collisions
   std::uint64_t lost_photons = 0;       ///< stopped by the collision cap (counted as absorbed)
+  /// Per channel, fractions of the photons that entered: left through the window, left through
+  /// the top elsewhere (outside the window or the sample), left through the bottom, absorbed
+  /// (lost photons included). The four add up to 1 per channel.
+  Rgb in_window{}, out_window{}, transmission{}, absorption{};
   double specular_reflectance = 0;      ///< Fresnel reflectance at normal entry (not in R_d)
   double seconds = 0;                   ///< wall time of the transport (kernels and readback)
   int batches = 0;

@@ -43,7 +43,7 @@ Vec rotate_dir(const Vec& w, double ct, double phi) {
   const double st = std::sqrt(std::max(0.0, 1.0 - ct * ct)), cp = std::cos(phi), sp = std::sin(phi);
   Vec n;
   if (std::fabs(w.z) > 0.99999) {
-    n = {st * cp, st * sp, std::copysign(ct, w.z)};
+    n = {st * cp, st * sp, w.z > 0 ? ct : -ct};  // about +-z: cos to -z is -ct
   } else {
     const double r = std::sqrt(1.0 - w.z * w.z);
     n = {st * (w.x * w.z * cp - w.y * sp) / r + w.x * ct, st * (w.y * w.z * cp + w.x * sp) / r + w.y * ct,

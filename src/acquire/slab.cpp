@@ -113,10 +113,10 @@ void SampleBuilder::add(const BatchCounts& b) {
       float* out = sample_.channel(c) + static_cast<std::size_t>(b.first + j) * b.K;
       for (int k = 0; k < b.K; ++k) {
         out[k] = static_cast<float>(bins[k] * scale);
-        in_ += bins[k];
+        in_[c] += bins[k];
       }
       const std::uint32_t* f = b.fate.data() + (static_cast<std::size_t>(c) * b.count + j) * kFates;
-      for (int q = 0; q < kFates; ++q) fates_[q] += f[q];
+      for (int q = 0; q < kFates; ++q) fates_[c][q] += f[q];
     }
   scattering_ += b.scattering_events;
   nulls_ += b.null_collisions;
@@ -124,23 +124,35 @@ void SampleBuilder::add(const BatchCounts& b) {
 
 Sample SampleBuilder::finish(const std::string& device, double seconds, int batches, AcquireStats* stats) {
   const AcquireOptions& o = slab_.options;
-  const double total = static_cast<double>(o.photons) * slab_.points() * kChannels;
+  const double per_channel = static_cast<double>(o.photons) * slab_.points();
+  Rgb in{}, out{}, trans{}, abs{};
+  for (int c = 0; c < kChannels; ++c) {
+    in[c] = static_cast<double>(in_[c]) / per_channel;
+    out[c] = static_cast<double>(fates_[c][kOutOfWindow]) / per_channel;
+    trans[c] = static_cast<double>(fates_[c][kTransmitted]) / per_channel;
+    abs[c] = static_cast<double>(fates_[c][kAbsorbed] + fates_[c][kLost]) / per_channel;
+  }
+  auto mean = [](const Rgb& v) { return (v[0] + v[1] + v[2]) / 3; };
   AcquisitionInfo& info = sample_.info;
   info.material = o.volume ? "custom" : o.material;
   info.photons = o.photons;
   info.seed = o.seed;
   info.thickness_mm = o.thickness_mm;
-  info.reflectance_in_window = static_cast<double>(in_) / total;
-  info.reflectance_out_window = static_cast<double>(fates_[kOutOfWindow]) / total;
-  info.transmission = static_cast<double>(fates_[kTransmitted]) / total;
-  info.absorption = static_cast<double>(fates_[kAbsorbed] + fates_[kLost]) / total;
+  info.reflectance_in_window = mean(in);
+  info.reflectance_out_window = mean(out);
+  info.transmission = mean(trans);
+  info.absorption = mean(abs);
   info.device = device;
   if (stats) {
     const double eta = slab_.eta();
-    stats->photons = static_cast<std::uint64_t>(total);
+    stats->photons = static_cast<std::uint64_t>(per_channel) * kChannels;
     stats->scattering_events = scattering_;
     stats->null_collisions = nulls_;
-    stats->lost_photons = fates_[kLost];
+    stats->lost_photons = fates_[0][kLost] + fates_[1][kLost] + fates_[2][kLost];
+    stats->in_window = in;
+    stats->out_window = out;
+    stats->transmission = trans;
+    stats->absorption = abs;
     stats->specular_reflectance = (eta - 1) * (eta - 1) / ((eta + 1) * (eta + 1));
     stats->seconds = seconds;
     stats->batches = batches;

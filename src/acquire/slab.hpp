@@ -56,7 +56,7 @@ class SampleBuilder {
  private:
   const Slab& slab_;
   Sample sample_;
-  std::uint64_t in_ = 0, fates_[kFates] = {0, 0, 0, 0};
+  std::uint64_t in_[kChannels] = {0, 0, 0}, fates_[kChannels][kFates] = {};
   std::uint64_t scattering_ = 0, nulls_ = 0;
 };
 
