@@ -56,6 +56,7 @@ void add_bench_command(CLI::App& app) {
   peak->add_option("--repeats", pa->repeats, "Timed launches per probe (best counts)")->check(CLI::Range(1, 1000));
   peak->callback([pa] { run_peak(*pa); });
   add_bench_nmf(*bench);
+  add_bench_acquire(*bench);
 }
 
 }  // namespace lucent::cli

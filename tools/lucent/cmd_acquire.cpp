@@ -1,0 +1,171 @@
+// `lucent acquire --material NAME --size N ... -o sample.exr`: synthesizes a measured sample with
+// the Monte Carlo simulator and writes it as a sample atlas. Progress on stderr, a summary on
+// stdout (JSON with --json); the output file appears only when everything succeeded.
+#include <fmt/core.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "acquire_cli.hpp"
+#include "commands.hpp"
+#include "lucent/acquire.hpp"
+#include "lucent/error.hpp"
+#include "lucent/io.hpp"
+#include "progress_bar.hpp"
+
+namespace lucent::cli {
+
+Rgb parse_rgb(const std::string& text, const char* option) {
+  Rgb v{};
+  std::stringstream ss(text);
+  std::string item;
+  int n = 0;
+  while (std::getline(ss, item, ',')) {
+    if (n == 3) throw InputError("", option, "takes r,g,b (three numbers), got '" + text + "'");
+    try {
+      std::size_t used = 0;
+      v[n] = std::stod(item, &used);
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      throw InputError("", option, "'" + item + "' is not a number");
+    }
+    ++n;
+  }
+  if (n == 1) v[1] = v[2] = v[0];  // one value: all channels
+  else if (n != 3) throw InputError("", option, "takes r,g,b (or one value for all), got '" + text + "'");
+  return v;
+}
+
+nlohmann::json acquisition_json(const AcquireOptions& o, const Sample& s, const AcquireStats& st) {
+  const AcquisitionInfo& i = s.info;
+  auto rgb = [](const Rgb& v) { return nlohmann::json::array({v[0], v[1], v[2]}); };
+  Rgb total{};
+  for (int c = 0; c < 3; ++c) total[c] = st.in_window[c] + st.out_window[c];
+  return {{"material", i.material},
+          {"width", s.width()},
+          {"height", s.height()},
+          {"radius", s.radius()},
+          {"pitch_mm", s.pitch_mm()},
+          {"thickness_mm", i.thickness_mm},
+          {"eta", o.eta ? *o.eta : material_eta(o.material)},
+          {"photons", i.photons},
+          {"photons_total", st.photons},
+          {"seed", i.seed},
+          {"reflectance_in_window", i.reflectance_in_window},
+          {"reflectance_out_window", i.reflectance_out_window},
+          {"reflectance_total", i.reflectance_in_window + i.reflectance_out_window},
+          {"transmission", i.transmission},
+          {"absorption", i.absorption},
+          {"per_channel",
+           {{"reflectance_in_window", rgb(st.in_window)},
+            {"reflectance_out_window", rgb(st.out_window)},
+            {"reflectance_total", rgb(total)},
+            {"transmission", rgb(st.transmission)},
+            {"absorption", rgb(st.absorption)}}},
+          {"specular_reflectance", st.specular_reflectance},
+          {"scattering_events", st.scattering_events},
+          {"null_collisions", st.null_collisions},
+          {"lost_photons", st.lost_photons},
+          {"seconds", st.seconds},
+          {"scattering_events_per_second", ratio(st.scattering_events, st.seconds)},
+          {"photons_per_second", ratio(st.photons, st.seconds)},
+          {"device", i.device}};
+}
+
+namespace {
+
+struct AcquireArgs {
+  AcquireOptions o;
+  std::string output, sigma_s, sigma_a, bottom = "matched";
+  double g = 0, eta = 0;
+  bool half = false, json = false, quiet = false;
+};
+
+void run_acquire(AcquireArgs a, const CLI::App& cmd) {
+  AcquireOptions& o = a.o;
+  const bool homogeneous = o.material == "homogeneous";
+  for (const char* opt : {"--sigma-s", "--sigma-a", "--g"})
+    if (cmd.count(opt) && !homogeneous) throw InputError("", opt, "applies to --material homogeneous only");
+  if (cmd.count("--sigma-s")) o.sigma_s = parse_rgb(a.sigma_s, "--sigma-s");
+  if (cmd.count("--sigma-a")) o.sigma_a = parse_rgb(a.sigma_a, "--sigma-a");
+  if (cmd.count("--g")) o.g = a.g;
+  if (cmd.count("--eta")) o.eta = a.eta;
+  if (a.bottom == "fresnel") o.bottom = Bottom::Fresnel;
+  else if (a.bottom != "matched") throw InputError("", "--bottom", "must be 'matched' or 'fresnel', got '" + a.bottom + "'");
+  // Cheap checks first, so that bad input fails before minutes of tracing.
+  validate(o);
+  const std::filesystem::path out(a.output);
+  if (out.has_parent_path() && !std::filesystem::is_directory(out.parent_path()))
+    throw InputError(a.output, "-o", "the folder of the output file does not exist");
+
+  Context ctx = Context::from_env();
+  AcquireStats st;
+  const int h = o.height ? o.height : o.width;
+  const double total = 3.0 * o.width * h * static_cast<double>(o.photons);
+  const Sample s = [&] {
+    ProgressBar bar("acquire", total, "photons", a.quiet);
+    return acquire(ctx, o, bar.fn(), &st);
+  }();
+  AtlasWriteOptions w;
+  w.pixels = a.half ? PixelType::Half : PixelType::Float;
+  write_atlas(a.output, s, w);
+
+  if (a.json) {
+    nlohmann::json j = acquisition_json(o, s, st);
+    j["output"] = a.output;
+    std::puts(j.dump(2).c_str());
+    return;
+  }
+  const AcquisitionInfo& i = s.info;
+  fmt::print("{}: {}x{} points, R = {}, pitch {} mm, thickness {} mm, {} photons/point/channel\n", i.material,
+             s.width(), s.height(), s.radius(), s.pitch_mm(), i.thickness_mm, i.photons);
+  fmt::print("reflectance  {:.4f} in window + {:.4f} outside = {:.4f}\n", i.reflectance_in_window,
+             i.reflectance_out_window, i.reflectance_in_window + i.reflectance_out_window);
+  fmt::print("transmission {:.4f}, absorption {:.4f} (of the light entering; specular {:.4f} not traced)\n",
+             i.transmission, i.absorption, st.specular_reflectance);
+  fmt::print("{:.2f} s on {}: {:.3g} scattering events/s, {:.3g} photons/s\n", st.seconds, i.device,
+             ratio(st.scattering_events, st.seconds), ratio(st.photons, st.seconds));
+  fmt::print("wrote {}\n", a.output);
+}
+
+}  // namespace
+
+void add_acquire_options(CLI::App& cmd, AcquireOptions& o) {
+  std::string names;
+  for (const auto& n : material_names()) names += (names.empty() ? "" : ", ") + n;
+  cmd.add_option("--material", o.material, "Procedural material: " + names)->capture_default_str();
+  cmd.add_option("--radius", o.radius, "Window radius R in pixels (window is 2R+1 square)")->capture_default_str();
+  cmd.add_option("--photons", o.photons, "Photons per entry point and channel (1 .. 1e9)")->capture_default_str();
+  cmd.add_option("--seed", o.seed, "Seed of the photon random streams")->capture_default_str();
+}
+
+void add_acquire_command(CLI::App& app) {
+  auto a = std::make_shared<AcquireArgs>();
+  auto* cmd = app.add_subcommand("acquire", "Synthesize a measured sample with the Monte Carlo simulator");
+  add_acquire_options(*cmd, a->o);
+  cmd->get_option("--material")->required();
+  cmd->add_option("--size", a->o.width, "Sample width in pixels (points)")->required();
+  cmd->add_option("--height", a->o.height, "Sample height in pixels (default: --size)");
+  cmd->add_option("--pitch", a->o.pitch_mm, "Pixel pitch in mm")->capture_default_str();
+  cmd->add_option("--thickness", a->o.thickness_mm, "Slab thickness in mm")->capture_default_str();
+  cmd->add_option("--eta", a->eta, "Refractive index of the slab, 1 .. 3 (default: the material's)");
+  cmd->add_option("--bottom", a->bottom, "Bottom face: matched (black index-matched backing) or fresnel (slab in air)")
+      ->capture_default_str();
+  cmd->add_option("--sigma-s", a->sigma_s, "homogeneous: scattering coefficient r,g,b in 1/mm");
+  cmd->add_option("--sigma-a", a->sigma_a, "homogeneous: absorption coefficient r,g,b in 1/mm");
+  cmd->add_option("--g", a->g, "homogeneous: Henyey-Greenstein asymmetry in (-1, 1)");
+  cmd->add_option("--material-seed", a->o.material_seed, "Seed of the material pattern")->capture_default_str();
+  cmd->add_option("--voxels-per-pixel", a->o.voxels_per_pixel, "Lateral voxel resolution of the material")
+      ->capture_default_str();
+  cmd->add_flag("--half", a->half, "Store the atlas as half floats (half the file size)");
+  cmd->add_flag("--json", a->json, "Machine-readable summary on stdout");
+  cmd->add_flag("--quiet", a->quiet, "No progress bar");
+  cmd->add_option("-o,--output", a->output, "Output sample atlas (.exr)")->required();
+  cmd->callback([a, cmd] { run_acquire(*a, *cmd); });
+}
+
+}  // namespace lucent::cli
