@@ -93,6 +93,9 @@ struct AcquireStats {
   /// the top elsewhere (outside the window or the sample), left through the bottom, absorbed
   /// (lost photons included). The four add up to 1 per channel.
   Rgb in_window{}, out_window{}, transmission{}, absorption{};
+  /// Per channel and entry point [c][i], the fraction of its photons that left through the top
+  /// outside its window or outside the sample (what the window misses of its total reflectance).
+  std::vector<float> out_window_map;
   double specular_reflectance = 0;      ///< Fresnel reflectance at normal entry (not in R_d)
   double seconds = 0;                   ///< wall time of the transport (kernels and readback)
   int batches = 0;

@@ -27,10 +27,11 @@ const Medium kMarble{"marble", {2.19, 2.62, 3.00}, {0.0021, 0.0041, 0.0071}, 0};
 // Same table, skim milk: the softer, more translucent squares of the chessboard.
 const Medium kSkimmilk{"skimmilk", {0.70, 1.22, 1.90}, {0.0014, 0.0025, 0.0142}, 0};
 // Chosen, not measured: a green serpentine-like marble, half marble's scattering and ~20x its
-// absorption (tinted green); and a dark grout for borders, cracks and veins whose absorption
-// length (1/15 mm) is half a voxel at the default pitch, so one voxel of it blocks ~95%.
+// absorption (tinted green); and a dark grout for the borders whose absorption length (1/8 mm) is
+// one voxel at the default pitch: a one-voxel border passes e^-1 of a normal crossing and ~e^-2
+// of diffuse light (light-blocking, yet its majorant stays near the squares').
 const Medium kGreenMarble{"green-marble", {1.10, 1.31, 1.50}, {0.060, 0.030, 0.070}, 0};
-const Medium kGrout{"grout", {1.0, 1.0, 1.0}, {15.0, 15.0, 15.0}, 0};
+const Medium kGrout{"grout", {1.0, 1.0, 1.0}, {8.0, 8.0, 8.0}, 0};
 // Artificial (engineered) stone, chosen within the ranges above: a resin matrix with fine white
 // filler, clear quartz-like grains (forward scattering, g = 0.5), white, pink and dark grains.
 const Medium kResin{"resin", {1.6, 1.7, 1.8}, {0.020, 0.025, 0.035}, 0};
@@ -87,7 +88,9 @@ struct Grid {
         const double px = x(i), py = x(j), f0 = f(px, py);
         const double gx = (f(px + h, py) - f(px - h, py)) / (2 * h), gy = (f(px, py + h) - f(px, py - h)) / (2 * h);
         const double reach = std::max(half_width * std::hypot(gx, gy), r * (std::fabs(gx) + std::fabs(gy)));
-        if (f0 > -reach && f0 <= reach)
+        // 2% slack on the closed side: a sheet exactly on a voxel face, whose linearized reach
+        // curvature or rounding put just short on both sides, still takes one voxel.
+        if (f0 > -reach * 0.98 && f0 <= reach * 1.02)
           for (int k = 0; k < v.nz; ++k) v.ids[v.index(i, j, k)] = id;
       }
   }
@@ -108,20 +111,22 @@ struct Grid {
 };
 
 // The paper's chessboard (Table I, Fig. 3 and 5): squares of marble and skim milk / green marble
-// (different albedo and scattering) separated by thin dark borders; 3 mm squares.
+// (different albedo and scattering) separated by thin dark borders; 4 mm squares.
 Volume chessboard(const AcquireOptions& o) {
   Grid g(o);
   Palette pal;
   const std::uint8_t a = pal.add(kMarble), b = pal.add(kSkimmilk), c = pal.add(kGreenMarble), wall = pal.add(kGrout);
-  const double S = 3.0;
+  const double S = 4.0;
   g.each([&](double x, double y, double) {
     const auto i = static_cast<long>(std::floor(x / S)), j = static_cast<long>(std::floor(y / S));
     if ((i + j) % 2 == 0) return a;
     return (i / 2 + j) % 2 == 0 ? b : c;
   });
-  const double hw = 0.05;  // 0.1 mm borders (at least one voxel)
-  g.sheet([&](double x, double) { return x - S * std::round(x / S); }, hw, wall);
-  g.sheet([&](double, double y) { return y - S * std::round(y / S); }, hw, wall);
+  // Borders 0.1 mm wide (at least one voxel) on the lines x, y = n S, as zeros of a smooth level
+  // set (a sawtooth would paint its jumps too).
+  const double hw = 0.05;
+  g.sheet([&](double x, double) { return std::sin(kPi * x / S) * S / kPi; }, hw, wall);
+  g.sheet([&](double, double y) { return std::sin(kPi * y / S) * S / kPi; }, hw, wall);
   g.v.media = pal.take();
   return std::move(g.v);
 }

@@ -102,7 +102,9 @@ int batch_points(const Slab& slab, std::uint64_t photon_budget) {
 }
 
 SampleBuilder::SampleBuilder(const Slab& slab)
-    : slab_(slab), sample_(slab.width(), slab.height(), slab.options.radius, slab.options.pitch_mm) {}
+    : slab_(slab),
+      sample_(slab.width(), slab.height(), slab.options.radius, slab.options.pitch_mm),
+      out_map_(static_cast<std::size_t>(kChannels) * slab.points(), 0.0f) {}
 
 void SampleBuilder::add(const BatchCounts& b) {
   const double p = slab_.options.pitch_mm;
@@ -117,6 +119,8 @@ void SampleBuilder::add(const BatchCounts& b) {
       }
       const std::uint32_t* f = b.fate.data() + (static_cast<std::size_t>(c) * b.count + j) * kFates;
       for (int q = 0; q < kFates; ++q) fates_[c][q] += f[q];
+      out_map_[static_cast<std::size_t>(c) * slab_.points() + b.first + j] =
+          static_cast<float>(f[kOutOfWindow] / static_cast<double>(slab_.options.photons));
     }
   scattering_ += b.scattering_events;
   nulls_ += b.null_collisions;
@@ -153,6 +157,7 @@ Sample SampleBuilder::finish(const std::string& device, double seconds, int batc
     stats->out_window = out;
     stats->transmission = trans;
     stats->absorption = abs;
+    stats->out_window_map = std::move(out_map_);
     stats->specular_reflectance = (eta - 1) * (eta - 1) / ((eta + 1) * (eta + 1));
     stats->seconds = seconds;
     stats->batches = batches;

@@ -56,6 +56,7 @@ class SampleBuilder {
  private:
   const Slab& slab_;
   Sample sample_;
+  std::vector<float> out_map_;  // [c][point]
   std::uint64_t in_[kChannels] = {0, 0, 0}, fates_[kChannels][kFates] = {};
   std::uint64_t scattering_ = 0, nulls_ = 0;
 };
