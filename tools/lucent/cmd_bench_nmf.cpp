@@ -24,7 +24,7 @@ struct BenchNmfArgs {
   std::string sample, noise_sample, loss = "gkl";
   std::vector<int> terms{1, 2, 4, 8, 10, 16, 20, 32};
   int iterations = 300, timing_iterations = 5;
-  bool json = false, no_subedit = false, quiet = false;
+  bool json = false, no_subedit = false, quiet = false, quick = false;
 };
 
 nlohmann::json err_json(const ModelErrors& e) {
@@ -42,7 +42,7 @@ void run_bench_nmf(const BenchNmfArgs& a) {
   const Sample s = read_atlas(a.sample);
   check_fittable(s, a.sample);
   const Context ctx = Context::from_env(true);  // profiling: device time per launch
-  const PeakResult peak = measure_peak(ctx);
+  const PeakResult peak = a.quick ? measure_peak(ctx, 2, true) : measure_peak(ctx);
   ModelErrors noise;
   if (!a.noise_sample.empty()) noise = evaluate(s, read_atlas(a.noise_sample));
 
@@ -126,6 +126,7 @@ void add_bench_nmf(CLI::App& bench) {
       ->capture_default_str()->check(CLI::Range(1, 1000));
   cmd->add_option("--loss", a->loss, "gkl or residual")->capture_default_str()->check(CLI::IsMember({"gkl", "residual"}));
   cmd->add_flag("--no-subedit", a->no_subedit, "Skip the SubEdit fits");
+  cmd->add_flag("--quick", a->quick, "Quick (less accurate) peak measurement");
   cmd->add_flag("--json", a->json, "Machine-readable results on stdout");
   cmd->add_flag("-q,--quiet", a->quiet, "No progress bars");
   cmd->callback([a] { run_bench_nmf(*a); });
