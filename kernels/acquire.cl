@@ -199,13 +199,14 @@ typedef struct {
 // Window bin of an exit through the top at (x, y) for the entry pixel of `src`, or -1 when the
 // exit pixel is outside the window or outside the sample.
 INLINE intv exit_bin(const slab_t* s, floatv x, floatv y, const source_t* src) {
-  const floatv fx = floor(x * s->inv_pitch), fy = floor(y * s->inv_pitch);
-  const int R = s->sample.z;
+  const floatv fx = x * s->inv_pitch, fy = y * s->inv_pitch;
+  const uint R = (uint)s->sample.z;
   const intv inside = (fx >= 0.0f) & (fy >= 0.0f) & (fx < (float)s->sample.x) & (fy < (float)s->sample.y);
-  const intv dx = TO_INT(clamp(fx, -1.0f, (float)s->sample.x)) - (int)(src->ex * s->inv_pitch);
-  const intv dy = TO_INT(clamp(fy, -1.0f, (float)s->sample.y)) - (int)(src->ey * s->inv_pitch);
+  // Truncation is floor for the (clamped, non-negative) coordinates of exits inside the sample.
+  const intv dx = TO_INT(clamp(fx, 0.0f, (float)s->sample.x)) - (int)(src->ex * s->inv_pitch);
+  const intv dy = TO_INT(clamp(fy, 0.0f, (float)s->sample.y)) - (int)(src->ey * s->inv_pitch);
   const intv in_window = inside & (abs(dx) <= R) & (abs(dy) <= R);
-  return select((intv)-1, (dy + R) * (2 * R + 1) + dx + R, in_window);
+  return select((intv)-1, (dy + (int)R) * (2 * (int)R + 1) + dx + (int)R, in_window);
 }
 
 // Where a lane's flight stopped (advance()).
