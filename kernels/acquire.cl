@@ -93,7 +93,9 @@ INLINE intv cell_of(floatv p, float inv_size, int n) {
 }
 
 // min(a, b) for operands that are never NaN (cheaper than fmin's NaN rules).
-INLINE floatv min2(floatv a, floatv b) { return select(a, b, b < a); }
+INLINE floatv min2(floatv a, floatv b) {
+  return select(a, b, b < a);
+}
 
 // Ray distance from p to the next face of cell c along direction d (inv_d = 1/d); BIG when that
 // side is open.
@@ -112,8 +114,8 @@ INLINE floatv gather_f(__global const float* a, intv i) {
 
 // Channel-c coefficients (sigma_t, sigma_a, g) of the voxels holding the points (clamped
 // laterally and in depth).
-INLINE void media_at(floatv x, floatv y, floatv z, __global const uchar* ids, __constant float4* medium,
-                     int c, int4 grid, float4 grid_inv, floatv* sigma_t, floatv* sigma_a, floatv* g) {
+INLINE void media_at(floatv x, floatv y, floatv z, __global const uchar* ids, __constant float4* medium, int c,
+                     int4 grid, float4 grid_inv, floatv* sigma_t, floatv* sigma_a, floatv* g) {
   const intv v = (cell_of(z, grid_inv.z, grid.z) * grid.y + cell_of(y, grid_inv.y, grid.y)) * grid.x +
                  cell_of(x, grid_inv.x, grid.x);
   __constant float4* table = medium + c * MEDIA;
@@ -137,17 +139,17 @@ typedef struct {
   floatv px, py, pz, wx, wy, wz;  // position (mm) and direction
   floatv tau;                     // optical depth left in the current flight
   intv alive;
-  uintv scatters, nulls;          // real scattering events and null collisions, all photons
+  uintv scatters, nulls;  // real scattering events and null collisions, all photons
   rngv_t rng;
 } lanes_t;
 
 // Photon chunk of this work-item and where its results go.
 typedef struct {
-  ulong key;                // rng_point_key(seed, point, channel)
-  uint next, last;          // photon indices still to start
-  float ex, ey;             // entry point (mm)
-  __global uint* row;       // window bins of this (channel, point)
-  uint counts[4];           // out, transmitted, absorbed, lost
+  ulong key;           // rng_point_key(seed, point, channel)
+  uint next, last;     // photon indices still to start
+  float ex, ey;        // entry point (mm)
+  __global uint* row;  // window bins of this (channel, point)
+  uint counts[4];      // out, transmitted, absorbed, lost
 } source_t;
 
 // Books the photons of lanes in `done` (tally or fate count) and starts the next photons of the
@@ -155,19 +157,21 @@ typedef struct {
 // random numbers never depend on its neighbours.
 INLINE void refill(lanes_t* L, source_t* src, intv done, intv fate, intv k) {
   intv take = (intv)0;
-#define REFILL_LANE(n)                                            \
-  if (done.s##n) {                                                \
-    if (fate.s##n == F_WINDOW) atomic_inc(&src->row[k.s##n]);     \
-    else if (fate.s##n != F_NONE) ++src->counts[fate.s##n - F_OUT]; \
-    if (src->next < src->last) {                                  \
-      uint st[4];                                                 \
-      rng_seed(src->key, src->next++, st);                        \
-      L->rng.s0.s##n = st[0];                                     \
-      L->rng.s1.s##n = st[1];                                     \
-      L->rng.s2.s##n = st[2];                                     \
-      L->rng.s3.s##n = st[3];                                     \
-      take.s##n = -1;                                             \
-    }                                                             \
+#define REFILL_LANE(n)                     \
+  if (done.s##n) {                         \
+    if (fate.s##n == F_WINDOW)             \
+      atomic_inc(&src->row[k.s##n]);       \
+    else if (fate.s##n != F_NONE)          \
+      ++src->counts[fate.s##n - F_OUT];    \
+    if (src->next < src->last) {           \
+      uint st[4];                          \
+      rng_seed(src->key, src->next++, st); \
+      L->rng.s0.s##n = st[0];              \
+      L->rng.s1.s##n = st[1];              \
+      L->rng.s2.s##n = st[2];              \
+      L->rng.s3.s##n = st[3];              \
+      take.s##n = -1;                      \
+    }                                      \
   }
   LANE_EACH(REFILL_LANE)
 #undef REFILL_LANE
@@ -192,7 +196,7 @@ typedef struct {
   int4 grid, cells, sample;
   float4 grid_inv, cell_mm, cell_inv;
   float inv_pitch, eta, thickness;
-  intv bottom_matched;        // all lanes -1 when the bottom is index-matched
+  intv bottom_matched;  // all lanes -1 when the bottom is index-matched
   int c;
 } slab_t;
 
@@ -222,8 +226,8 @@ INLINE intv exit_bin(const slab_t* s, floatv x, floatv y, const source_t* src) {
 INLINE intv advance(const slab_t* s, lanes_t* L, floatv* m_out) {
   const int plane = s->cells.x * s->cells.y;
   const floatv inv_x = 1.0f / L->wx, inv_y = 1.0f / L->wy, inv_z = 1.0f / L->wz;
-  const floatv t_face = fmax(select(select((floatv)BIG, -L->pz * inv_z, L->wz < 0.0f),
-                                    (s->thickness - L->pz) * inv_z, L->wz > 0.0f), 0.0f);
+  const floatv t_face = fmax(
+      select(select((floatv)BIG, -L->pz * inv_z, L->wz < 0.0f), (s->thickness - L->pz) * inv_z, L->wz > 0.0f), 0.0f);
   // Amanatides & Woo 1987: per axis the flight distance to the next cell face (t_x..) and
   // between faces (dt_x..); the cell ahead of the position (nudged along w), so that a lane resting
   // on a face starts in the cell it is entering.
@@ -323,9 +327,10 @@ INLINE intv step(const slab_t* s, lanes_t* L, const source_t* src, intv* fate_ou
 // in the batch, photons per point, photons per item, items per (point, channel)).
 // Writes tally [c][b][K] and fate [c][b][4] (zeroed by the host), events [item][2] (real
 // scattering events, null collisions).
-__kernel void mc_trace(__global const uchar* ids, __constant float4* medium, __global const float* maj, __global uint* tally, __global uint* fate,
-                       __global ulong* events, int4 grid, float4 grid_inv, int4 cells, float4 cell_mm,
-                       float4 cell_inv, int4 sample, float4 optics, uint4 work, ulong seed) {
+__kernel void mc_trace(__global const uchar* ids, __constant float4* medium, __global const float* maj,
+                       __global uint* tally, __global uint* fate, __global ulong* events, int4 grid, float4 grid_inv,
+                       int4 cells, float4 cell_mm, float4 cell_inv, int4 sample, float4 optics, uint4 work,
+                       ulong seed) {
   const uint item = (uint)get_global_id(0), chunks = work.w, batch = work.x;
   if (item >= 3u * batch * chunks) return;
   const uint chunk = item % chunks, b = (item / chunks) % batch, c = item / (chunks * batch);
@@ -383,7 +388,9 @@ __kernel void mc_trace(__global const uchar* ids, __constant float4* medium, __g
   for (int j = 0; j < 4; ++j)
     if (src.counts[j]) atomic_add(&f[j], src.counts[j]);
   ulong real = 0, nulls = 0;
-#define SUM_LANE(n) real += L.scatters.s##n; nulls += L.nulls.s##n;
+#define SUM_LANE(n)        \
+  real += L.scatters.s##n; \
+  nulls += L.nulls.s##n;
   LANE_EACH(SUM_LANE)
 #undef SUM_LANE
   events[2 * (size_t)item] = real;
@@ -393,8 +400,8 @@ __kernel void mc_trace(__global const uchar* ids, __constant float4* medium, __g
 // Test support: the first n outputs of the photon streams (point_keys[i], photons[i]) as the
 // trace kernel seeds and draws them (scalar seeding, LANES-wide generator), so tests can check
 // rng.h against its C++ twin bit for bit. out[i * n + j] is the j-th output of stream i.
-__kernel void rng_probe(__global const ulong* point_keys, __global const ulong* photons, __global uint* out,
-                        uint n, uint count) {
+__kernel void rng_probe(__global const ulong* point_keys, __global const ulong* photons, __global uint* out, uint n,
+                        uint count) {
   const uint g = (uint)get_global_id(0);
   if (g * LANES >= count) return;
   uint s0[LANES], s1[LANES], s2[LANES], s3[LANES];

@@ -21,9 +21,9 @@ using Rgb = std::array<double, 3>;
 /// One homogeneous constituent of a slab. Coefficients are per RGB channel in 1/mm.
 struct Medium {
   std::string name;
-  Rgb sigma_s{};   ///< scattering coefficient, >= 0
-  Rgb sigma_a{};   ///< absorption coefficient, >= 0
-  double g = 0;    ///< Henyey-Greenstein asymmetry in (-1, 1); 0 = isotropic
+  Rgb sigma_s{};  ///< scattering coefficient, >= 0
+  Rgb sigma_a{};  ///< absorption coefficient, >= 0
+  double g = 0;   ///< Henyey-Greenstein asymmetry in (-1, 1); 0 = isotropic
 };
 
 /// A slab [0, nx*voxel_mm] x [0, ny*voxel_mm] x [0, thickness_mm] (z into the material, the lit
@@ -32,10 +32,10 @@ struct Medium {
 /// larger slab, as on a real measurement rig.
 struct Volume {
   int nx = 0, ny = 0, nz = 0;
-  double voxel_mm = 0;           ///< lateral voxel edge
-  double thickness_mm = 0;       ///< voxel depth is thickness_mm / nz
-  std::vector<Medium> media;     ///< at most 256
-  std::vector<std::uint8_t> ids; ///< nx*ny*nz indices, x fastest, then y, then z
+  double voxel_mm = 0;            ///< lateral voxel edge
+  double thickness_mm = 0;        ///< voxel depth is thickness_mm / nz
+  std::vector<Medium> media;      ///< at most 256
+  std::vector<std::uint8_t> ids;  ///< nx*ny*nz indices, x fastest, then y, then z
 
   std::size_t index(int x, int y, int z) const {
     return (static_cast<std::size_t>(z) * ny + static_cast<std::size_t>(y)) * nx + static_cast<std::size_t>(x);
@@ -58,14 +58,14 @@ struct AcquireOptions {
   /// "homogeneous", "chessboard", "stone", "jade" or "marble" (material_names()); ignored when
   /// `volume` is set.
   std::string material = "stone";
-  int width = 32;               ///< sample size in pixels (points), 1 .. 4096
-  int height = 0;               ///< 0 = width
-  int radius = 17;              ///< window radius R in pixels, 0 .. min(64, max(width, height))
-  std::uint64_t photons = 1024; ///< photons per entry point and channel, 1 .. 1e9
-  std::uint64_t seed = 1;       ///< photon random streams (the material pattern has its own seed)
+  int width = 32;                             ///< sample size in pixels (points), 1 .. 4096
+  int height = 0;                             ///< 0 = width
+  int radius = 17;                            ///< window radius R in pixels, 0 .. min(64, max(width, height))
+  std::uint64_t photons = 1024;               ///< photons per entry point and channel, 1 .. 1e9
+  std::uint64_t seed = 1;                     ///< photon random streams (the material pattern has its own seed)
   double pitch_mm = kDefaultPitchMm;          ///< pixel pitch, 1e-3 .. 100 mm
   double thickness_mm = kDefaultThicknessMm;  ///< slab thickness, 1e-3 .. 1000 mm
-  std::optional<double> eta;    ///< refractive index of the slab in 1 .. 3; default: the material's
+  std::optional<double> eta;                  ///< refractive index of the slab in 1 .. 3; default: the material's
   Bottom bottom = Bottom::Matched;
 
   /// The homogeneous material (defaults: Jensen et al. 2001 marble, reduced coefficients, g = 0).
@@ -96,8 +96,8 @@ struct AcquireStats {
   /// Per channel and entry point [c][i], the fraction of its photons that left through the top
   /// outside its window or outside the sample (what the window misses of its total reflectance).
   std::vector<float> out_window_map;
-  double specular_reflectance = 0;      ///< Fresnel reflectance at normal entry (not in R_d)
-  double seconds = 0;                   ///< wall time of the transport (kernels and readback)
+  double specular_reflectance = 0;  ///< Fresnel reflectance at normal entry (not in R_d)
+  double seconds = 0;               ///< wall time of the transport (kernels and readback)
   int batches = 0;
   std::string device;
 };

@@ -1,13 +1,14 @@
 // Host side of the Monte Carlo acquisition on an OpenCL device (kernels/acquire.cl): uploads the
 // voxel slab, its medium tables and the majorant grid, then traces batches of entry points and
 // folds their integer tallies into the Sample.
+#include "lucent/acquire.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 
 #include "acquire/slab.hpp"
 #include "cl/runtime.hpp"
-#include "lucent/acquire.hpp"
 
 namespace lucent {
 
@@ -39,7 +40,9 @@ Tuning tuning_for(const DeviceInfo& d) {
   return {2, 64, 64};
 }
 
-cl_int4 int4(int a, int b, int c, int d) { return cl_int4{{a, b, c, d}}; }
+cl_int4 int4(int a, int b, int c, int d) {
+  return cl_int4{{a, b, c, d}};
+}
 cl_float4 float4(double a, double b, double c, double d) {
   return cl_float4{{static_cast<float>(a), static_cast<float>(b), static_cast<float>(c), static_cast<float>(d)}};
 }

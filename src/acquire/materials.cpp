@@ -104,8 +104,7 @@ struct Grid {
   void polyline(const std::vector<std::array<double, 2>>& pts, double hw, std::uint8_t id) {
     for (std::size_t s = 0; s + 1 < pts.size(); ++s) {
       const auto a = pts[s], b = pts[s + 1];
-      sheet([&](double px, double py) {
-        return segment_distance(px, py, a[0], a[1], b[0], b[1]) - hw; }, 0.0, id);
+      sheet([&](double px, double py) { return segment_distance(px, py, a[0], a[1], b[0], b[1]) - hw; }, 0.0, id);
     }
   }
 };
@@ -165,9 +164,12 @@ Volume stone(const AcquireOptions& o) {
     const double cx = r.uniform(0, g.width_mm()), cy = r.uniform(0, g.height_mm());
     const double cz = r.uniform(0, g.v.thickness_mm), rad = r.uniform(0.3, 1.0), u = r.uniform();
     const std::uint8_t id = kinds[std::lower_bound(kind_cdf, kind_cdf + 3, u) - kind_cdf];
-    const int i0 = std::max(0, static_cast<int>((cx - rad) / g.v.voxel_mm)), i1 = std::min(g.v.nx - 1, static_cast<int>((cx + rad) / g.v.voxel_mm));
-    const int j0 = std::max(0, static_cast<int>((cy - rad) / g.v.voxel_mm)), j1 = std::min(g.v.ny - 1, static_cast<int>((cy + rad) / g.v.voxel_mm));
-    const int k0 = std::max(0, static_cast<int>((cz - rad) / dz)), k1 = std::min(g.v.nz - 1, static_cast<int>((cz + rad) / dz));
+    const int i0 = std::max(0, static_cast<int>((cx - rad) / g.v.voxel_mm)),
+              i1 = std::min(g.v.nx - 1, static_cast<int>((cx + rad) / g.v.voxel_mm));
+    const int j0 = std::max(0, static_cast<int>((cy - rad) / g.v.voxel_mm)),
+              j1 = std::min(g.v.ny - 1, static_cast<int>((cy + rad) / g.v.voxel_mm));
+    const int k0 = std::max(0, static_cast<int>((cz - rad) / dz)),
+              k1 = std::min(g.v.nz - 1, static_cast<int>((cz + rad) / dz));
     for (int k = k0; k <= k1; ++k)
       for (int j = j0; j <= j1; ++j)
         for (int i = i0; i <= i1; ++i) {
@@ -217,16 +219,20 @@ Volume marble(const AcquireOptions& o) {
   g.each([&](double x, double y, double z) {
     return bulk[static_cast<std::size_t>(std::clamp(fbm(x, y, z, 4.0, 2, seed) * 8.0, 0.0, 7.0))];
   });
-  struct Family { double angle, wavelength, amplitude, half_width; };
+  struct Family {
+    double angle, wavelength, amplitude, half_width;
+  };
   const Family fams[] = {{0.6, 7.0, 5.0, 0.10}, {-0.9, 13.0, 7.0, 0.05}};
   for (int f = 0; f < 2; ++f) {
     const Family F = fams[f];
     const double ca = std::cos(F.angle), sa = std::sin(F.angle);
     const std::uint64_t s = seed + 101 + static_cast<std::uint64_t>(f);
-    g.sheet([&](double x, double y) {
-      const double phase = 2 * kPi * (x * ca + y * sa) / F.wavelength + F.amplitude * fbm(x, y, 0, 5.0, 3, s);
-      return std::sin(phase) * F.wavelength / (2 * kPi);  // ~distance to the vein near its centre
-    }, F.half_width, vein);
+    g.sheet(
+        [&](double x, double y) {
+          const double phase = 2 * kPi * (x * ca + y * sa) / F.wavelength + F.amplitude * fbm(x, y, 0, 5.0, 3, s);
+          return std::sin(phase) * F.wavelength / (2 * kPi);  // ~distance to the vein near its centre
+        },
+        F.half_width, vein);
   }
   g.v.media = pal.take();
   return std::move(g.v);

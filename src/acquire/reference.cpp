@@ -76,8 +76,14 @@ class Tracer {
         if (++collisions > kMaxCollisions) return lost(counts, c, b);
         const Medium& m = medium_at(p);
         const double st = m.sigma_s[c] + m.sigma_a[c];
-        if (rng.uniform() * maj >= st) { ++counts.null_collisions; continue; }
-        if (rng.uniform() >= m.sigma_s[c] / st) { ++counts.fate_of(c, b, kAbsorbed); return; }
+        if (rng.uniform() * maj >= st) {
+          ++counts.null_collisions;
+          continue;
+        }
+        if (rng.uniform() >= m.sigma_s[c] / st) {
+          ++counts.fate_of(c, b, kAbsorbed);
+          return;
+        }
         const double ct = sample_hg_cos(m.g, rng.uniform());
         w = rotate_dir(w, ct, kTwoPi * rng.uniform());
         ++counts.scattering_events;
@@ -90,7 +96,10 @@ class Tracer {
         w.z = -w.z;
         continue;
       }
-      if (bottom) { ++counts.fate_of(c, b, kTransmitted); return; }
+      if (bottom) {
+        ++counts.fate_of(c, b, kTransmitted);
+        return;
+      }
       return exit_top(p, ex, ey, counts, c, b);
     }
   }

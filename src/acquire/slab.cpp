@@ -39,9 +39,11 @@ void check_medium(const std::string& what, const Medium& m) {
 }
 
 void check_volume(const Volume& v, double thickness_mm) {
-  if (v.nx < 1 || v.ny < 1 || v.nz < 1) bad("volume", "grid " + str(v.nx) + "x" + str(v.ny) + "x" + str(v.nz) + " is empty");
+  if (v.nx < 1 || v.ny < 1 || v.nz < 1)
+    bad("volume", "grid " + str(v.nx) + "x" + str(v.ny) + "x" + str(v.nz) + " is empty");
   if (v.ids.size() != static_cast<std::size_t>(v.nx) * v.ny * v.nz)
-    bad("volume", "has " + str(v.ids.size()) + " voxel ids for a " + str(v.nx) + "x" + str(v.ny) + "x" + str(v.nz) + " grid");
+    bad("volume",
+        "has " + str(v.ids.size()) + " voxel ids for a " + str(v.nx) + "x" + str(v.ny) + "x" + str(v.nz) + " grid");
   if (v.media.empty() || v.media.size() > 256) bad("volume", "needs 1 .. 256 media, has " + str(v.media.size()));
   if (!(v.voxel_mm > 0) || !std::isfinite(v.voxel_mm)) bad("volume", "voxel size must be positive");
   if (std::fabs(v.thickness_mm - thickness_mm) > 1e-9 * thickness_mm)
@@ -70,7 +72,8 @@ void validate(const AcquireOptions& o) {
   const double h = o.height ? o.height : o.width;
   const double bytes = 4.0 * kChannels * o.width * h * Window{o.radius}.size();
   if (bytes > 8.0 * (1ULL << 30))
-    bad("width", "the sample would need " + str(bytes / (1ULL << 30)) + " GiB (limit 8 GiB); lower the size or the radius");
+    bad("width",
+        "the sample would need " + str(bytes / (1ULL << 30)) + " GiB (limit 8 GiB); lower the size or the radius");
   if (o.volume) {
     check_volume(*o.volume, o.thickness_mm);
   } else {

@@ -36,7 +36,9 @@ struct BatchCounts {
   std::uint64_t scattering_events = 0, null_collisions = 0;
 
   BatchCounts(int first_point, int points, int window_size)
-      : first(first_point), count(points), K(window_size),
+      : first(first_point),
+        count(points),
+        K(window_size),
         tally(static_cast<std::size_t>(kChannels) * points * window_size, 0u),
         fate(static_cast<std::size_t>(kChannels) * points * kFates, 0u) {}
   std::uint32_t& bin(int c, int b, int k) { return tally[(static_cast<std::size_t>(c) * count + b) * K + k]; }

@@ -1,7 +1,6 @@
 // `lucent acquire` and `lucent bench acquire` end to end: bad input fails with a message, a
 // non-zero exit and no output file; a small acquisition writes an atlas that reads back.
 #include <catch2/catch.hpp>
-
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -43,8 +42,8 @@ TEST_CASE("acquire: CLI refuses bad input and writes nothing", "[acquire][cli]")
 TEST_CASE("acquire: CLI writes a readable atlas and a JSON summary", "[acquire][cli]") {
   test::TempDir t;
   const std::string out = t.file("jade.exr");
-  const auto r = test::run_cli("acquire --material jade --size 6 --height 4 --radius 2 --photons 64 --seed 5 --half --json -o '" +
-                               out + "'");
+  const auto r = test::run_cli(
+      "acquire --material jade --size 6 --height 4 --radius 2 --photons 64 --seed 5 --half --json -o '" + out + "'");
   INFO(r.err);
   REQUIRE(r.code == 0);
   const auto j = nlohmann::json::parse(r.out);

@@ -2,7 +2,6 @@
 // isotropic slab, energy conservation, reciprocity, and the kernel against the CPU reference
 // (statistical tests with stated thresholds; every estimate here is a count of Bernoulli trials).
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <vector>
 
@@ -139,7 +138,8 @@ TEST_CASE("acquire: energy is accounted for and R_d is non-negative", "[acquire]
   const Sample s = acquire(test::context(), o, {}, &st);
   const auto& i = s.info;
   // Integer counts: the four fractions add up to 1 up to double rounding.
-  CHECK(i.reflectance_in_window + i.reflectance_out_window + i.transmission + i.absorption == Approx(1.0).margin(1e-12));
+  CHECK(i.reflectance_in_window + i.reflectance_out_window + i.transmission + i.absorption ==
+        Approx(1.0).margin(1e-12));
   for (int c = 0; c < 3; ++c) {
     CHECK(st.in_window[c] + st.out_window[c] + st.transmission[c] + st.absorption[c] == Approx(1.0).margin(1e-12));
     double window = 0;

@@ -1,7 +1,6 @@
 // The photon random streams: kernels/rng.h (as the trace kernel seeds and draws them) against its
 // C++ twin src/acquire/rng.hpp, bit for bit, at the lane widths the host uses.
 #include <catch2/catch.hpp>
-
 #include <cstdint>
 #include <set>
 #include <vector>

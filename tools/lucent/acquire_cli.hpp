@@ -11,7 +11,9 @@
 namespace lucent::cli {
 
 /// n / d as double, 0 when d is 0 (rates and ratios of counters).
-inline double ratio(std::uint64_t n, double d) { return d > 0 ? static_cast<double>(n) / d : 0.0; }
+inline double ratio(std::uint64_t n, double d) {
+  return d > 0 ? static_cast<double>(n) / d : 0.0;
+}
 
 /// --material, --radius, --photons, --seed bound to `o`.
 void add_acquire_options(CLI::App& cmd, AcquireOptions& o);

@@ -35,8 +35,10 @@ Rgb parse_rgb(const std::string& text, const char* option) {
     }
     ++n;
   }
-  if (n == 1) v[1] = v[2] = v[0];  // one value: all channels
-  else if (n != 3) throw InputError("", option, "takes r,g,b (or one value for all), got '" + text + "'");
+  if (n == 1)
+    v[1] = v[2] = v[0];  // one value: all channels
+  else if (n != 3)
+    throw InputError("", option, "takes r,g,b (or one value for all), got '" + text + "'");
   return v;
 }
 
@@ -94,8 +96,10 @@ void run_acquire(AcquireArgs a, const CLI::App& cmd) {
   if (cmd.count("--sigma-a")) o.sigma_a = parse_rgb(a.sigma_a, "--sigma-a");
   if (cmd.count("--g")) o.g = a.g;
   if (cmd.count("--eta")) o.eta = a.eta;
-  if (a.bottom == "fresnel") o.bottom = Bottom::Fresnel;
-  else if (a.bottom != "matched") throw InputError("", "--bottom", "must be 'matched' or 'fresnel', got '" + a.bottom + "'");
+  if (a.bottom == "fresnel")
+    o.bottom = Bottom::Fresnel;
+  else if (a.bottom != "matched")
+    throw InputError("", "--bottom", "must be 'matched' or 'fresnel', got '" + a.bottom + "'");
   // Cheap checks first, so that bad input fails before minutes of tracing.
   validate(o);
   const std::filesystem::path out(a.output);

@@ -40,8 +40,8 @@ void run_bench_acquire(const BenchAcquireArgs& a) {
   }
   fmt::print("device: {}\n", st.device);
   fmt::print("{:<34} {}\n", "material", s.info.material);
-  fmt::print("{:<34} {}x{} points, R = {}, {} photons/point/channel\n", "problem", s.width(), s.height(),
-             s.radius(), s.info.photons);
+  fmt::print("{:<34} {}x{} points, R = {}, {} photons/point/channel\n", "problem", s.width(), s.height(), s.radius(),
+             s.info.photons);
   fmt::print("{:<34} {:.3f} s\n", "time", st.seconds);
   fmt::print("{:<34} {:.4g} ({:.1f} per photon)\n", "real scattering events", static_cast<double>(st.scattering_events),
              ratio(st.scattering_events, static_cast<double>(st.photons)));
