@@ -120,10 +120,12 @@ static inline float8 iso8(__global const float* v, __global const float4* h) {
 // A work-item owns PY points of a column, (x, y0 .. y0+PY-1): the exit of point p at entry k - p
 // side is the exit of point 0 at entry k, so each loaded row of Y serves all PY points (register
 // blocking). Loop index k counts exits in point 0's frame, rows -R .. R+PY-1.
+// omega > 1 over-relaxes the step, X <- X (num / den)^omega (the host checks that D still falls).
 // A term with no weight keeps its value. With with_objective, the objective D of the factors it
 // reads is reduced into `partial` (one value per work-group).
 __kernel void nmf_update(COMMON_ARGS, __global float* restrict X, __global const float* restrict Y,
-                         const int with_objective, __global float* restrict partial, __local float* scratch) {
+                         const int with_objective, const float omega, __global float* restrict partial,
+                         __local float* scratch) {
   const int x = get_global_id(0), y0 = get_global_id(1) * PY;
   float obj = 0.0f;
   if (x < W && y0 < Hh) {
@@ -177,7 +179,9 @@ __kernel void nmf_update(COMMON_ARGS, __global float* restrict X, __global const
     UNROLL for (int p = 0; p < PY; ++p)
       if (p < np)
         UNROLL for (int v = 0; v < NV; ++v)
-          VSTORET(select(xr[p][v], xr[p][v] * num[p][v] / den[p][v], den[p][v] > 0.0f), v, X + (pt + p * Wp) * TP);
+          VSTORET(select(xr[p][v], xr[p][v] * (omega == 1.0f ? num[p][v] / den[p][v] : pow(num[p][v] / den[p][v], (floatt)(omega))),
+                         den[p][v] > 0.0f),
+                  v, X + (pt + p * Wp) * TP);
     obj = hsum8(acc);
   }
   group_sum(obj, scratch, partial);

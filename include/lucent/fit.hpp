@@ -35,6 +35,11 @@ struct FitOptions {
   double tolerance = 1e-4;
   /// Evaluate the objective (for the stopping test and progress) every this many iterations.
   int objective_every = 5;
+  /// Exponent omega of the multiplicative step X <- X (num / den)^omega. 1 is the plain rule,
+  /// monotone by construction; 1.8 (default) needs about half the iterations for the same
+  /// objective on our data. The fit checks D at every evaluation and, should it have risen,
+  /// restores the previous factors and goes on with omega = 1. Range [1, 2].
+  double overrelaxation = 1.8;
   /// c_sparse of §III-C, subtracted from the residual Q = P / G (dimensionless, so independent of
   /// the units of R_d): the fit target is max(Q - c_sparse, eps). Paper range 0.01 - 0.2.
   double sparsity = 0.01;

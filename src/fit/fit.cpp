@@ -45,6 +45,8 @@ void check_options(const FitOptions& o) {
   if (!(o.sparsity >= 0) || !(o.sparsity < 1)) throw InputError("", "--sparsity", "c_sparse must be in [0, 1)");
   if (!(o.tolerance >= 0)) throw InputError("", "--tolerance", "the tolerance must be >= 0");
   if (o.objective_every < 1) throw InputError("", "--objective-every", "must be >= 1");
+  if (!(o.overrelaxation >= 1) || !(o.overrelaxation <= 2))
+    throw InputError("", "--overrelaxation", "the step exponent must be in [1, 2]");
 }
 
 std::string status(int c, int it, double obj) {
@@ -66,9 +68,15 @@ void store_factors(const fit::NmfLayout& lay, const std::vector<float>& F, const
 
 // The multiplicative updates of one channel; returns the final objective. D is evaluated every
 // `objective_every` iterations (its log per entry costs a third of an iteration); the stopping
-// test compares the mean relative decrease per iteration since the last evaluation.
+// test compares the mean relative decrease per iteration since the last evaluation. With
+// over-relaxation, an evaluation where D rose restores the factors of the previous evaluation
+// and continues with the plain, monotone step.
 double run_nmf(fit::NmfSolver& solver, const FitOptions& o, int c, int& iterations, const ProgressFn& progress) {
+  double omega = o.overrelaxation;
+  solver.set_overrelaxation(omega);
   double prev = solver.objective();
+  std::vector<float> F_ok, H_ok;
+  if (omega != 1.0) solver.get_factors(F_ok, H_ok);
   int prev_it = 0;
   iterations = 0;
   const int every = std::max(1, o.objective_every);
@@ -78,10 +86,17 @@ double run_nmf(fit::NmfSolver& solver, const FitOptions& o, int c, int& iteratio
     solver.normalize();  // §III-C: "in each iteration, we normalized the column vector"
     iterations = it;
     if (!check) continue;
+    if (omega != 1.0 && d > prev * (1 + 1e-6)) {
+      solver.set_factors(F_ok, H_ok);
+      omega = 1.0;
+      solver.set_overrelaxation(omega);
+      continue;
+    }
     if (progress) progress((c + double(it) / o.max_iterations) / kChannels, status(c, it, d));
     const double change = (prev - d) / std::max(std::fabs(prev), 1e-300) / (it - prev_it);
     prev = d;
     prev_it = it;
+    if (omega != 1.0) solver.get_factors(F_ok, H_ok);
     // MU never increases D in exact arithmetic; a tiny increase is float32 rounding: settled too.
     if (std::fabs(change) < o.tolerance) break;
   }

@@ -130,11 +130,12 @@ double NmfSolver::reconstruct(std::vector<float>& fh) {
 double NmfSolver::iterate(bool with_objective, NmfTiming* timing) {
   // H update: own rows H, neighbour rows F, G from the exit-major Gt; no objective.
   set_common(k_h_, true);
-  k_h_.arg(15, H_).arg(16, F_).arg(17, cl_int(0)).arg(18, partial_).local(19, kLocalX * kLocalY * sizeof(float));
+  k_h_.arg(15, H_).arg(16, F_).arg(17, cl_int(0)).arg(18, omega_).arg(19, partial_);
+  k_h_.local(20, kLocalX * kLocalY * sizeof(float));
   const double th = rt_.launch(k_h_, global_, local_);
   set_common(k_f_, false);
-  k_f_.arg(15, F_).arg(16, H_).arg(17, cl_int(with_objective ? 1 : 0)).arg(18, partial_);
-  k_f_.local(19, kLocalX * kLocalY * sizeof(float));
+  k_f_.arg(15, F_).arg(16, H_).arg(17, cl_int(with_objective ? 1 : 0)).arg(18, omega_).arg(19, partial_);
+  k_f_.local(20, kLocalX * kLocalY * sizeof(float));
   const double tf = rt_.launch(k_f_, global_, local_);
   if (timing) *timing = {th, tf};
   const std::size_t groups = cl::round_up(global_.x, kLocalX) / kLocalX * (cl::round_up(global_.y, kLocalY) / kLocalY);

@@ -54,6 +54,9 @@ class NmfSolver {
   /// forms G from them) and G(x, x+d) exit-major for the H update.
   void set_isotropic(const std::vector<float>& iso, const RadialKnots& knots);
   void set_loss(NmfLoss loss, double c_sparse);
+  /// Exponent of the multiplicative step, X <- X (num / den)^omega: 1 is the plain MU (monotone);
+  /// up to ~2 converges faster but without the guarantee (the fit driver checks D).
+  void set_overrelaxation(double omega) { omega_ = static_cast<float>(omega); }
   void set_data(const NmfData& d) {
     set_profiles(*d.P);
     set_isotropic(*d.iso, d.knots);
@@ -91,6 +94,7 @@ class NmfSolver {
   int S_;
   NmfLoss loss_ = NmfLoss::GKL;
   float c_sparse_ = 0;
+  float omega_ = 1;
   cl::Buffer P_, Gt_, iso_, hat_, F_, H_, fh_, partial_, off_;
   cl::Range global_, global_obj_, local_;
   std::size_t groups_ = 0;

@@ -109,6 +109,9 @@ void add_fit_command(CLI::App& app) {
   cmd->add_option("--loss", a->loss, "gkl (G-weighted KL, default) or residual (the paper's rule)")
       ->capture_default_str()->check(CLI::IsMember({"gkl", "residual"}));
   cmd->add_option("--seed", a->fit.seed, "Seed of the initial factors")->capture_default_str();
+  cmd->add_option("--overrelaxation", a->fit.overrelaxation,
+                  "Step exponent omega of the multiplicative updates (1 = plain MU; D is checked)")
+      ->capture_default_str()->check(CLI::Range(1.0, 2.0));
   cmd->add_option("--knots", a->fit.knots, "Radial knots of the isotropic term")
       ->capture_default_str()->check(CLI::Range(2, 256));
   cmd->add_option("--subedit", a->subedit, "Also fit the SubEdit baseline and write it here (.exr)");
