@@ -78,7 +78,10 @@ void validate(const AcquireOptions& o) {
     check_volume(*o.volume, o.thickness_mm);
   } else {
     if (o.material == "homogeneous") check_medium("", Medium{"", o.sigma_s, o.sigma_a, o.g});
-    const double voxels = o.width * h * o.voxels_per_pixel * o.voxels_per_pixel * std::max(1, o.layers);
+    // Layers as make_volume() picks them when automatic: about cubic voxels, at most 64.
+    const double layers =
+        o.layers > 0 ? o.layers : std::clamp(std::round(o.thickness_mm * o.voxels_per_pixel / o.pitch_mm), 1.0, 64.0);
+    const double voxels = o.width * h * o.voxels_per_pixel * o.voxels_per_pixel * layers;
     if (voxels > double(1 << 28)) bad("voxels_per_pixel", "the voxel grid would exceed 2^28 voxels");
   }
 }

@@ -3,6 +3,7 @@
 // (statistical tests with stated thresholds; every estimate here is a count of Bernoulli trials).
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <memory>
 #include <vector>
 
 #include "acquire/reference.hpp"
@@ -328,4 +329,34 @@ TEST_CASE("acquire: bad options are refused with a clear message", "[acquire]") 
   CHECK_NOTHROW(validate(o));
   o.material = "granite";
   CHECK_THROWS_AS(acquire(test::context(), o), InputError);
+}
+
+TEST_CASE("acquire: a custom volume is traced as given", "[acquire]") {
+  // Left half black (pure absorber), right half Jensen marble: entry points on the left reflect
+  // nothing, on the right they do; the CPU reference sees the same slab.
+  auto v = std::make_shared<Volume>();
+  v->nx = 4;
+  v->ny = 1;
+  v->nz = 1;
+  v->voxel_mm = 0.5;
+  v->thickness_mm = 2.0;
+  v->media = {Medium{"black", {0, 0, 0}, {50, 50, 50}, 0},
+              Medium{"marble", {2.19, 2.62, 3.00}, {0.0021, 0.0041, 0.0071}, 0}};
+  v->ids = {0, 0, 1, 1};
+  AcquireOptions o;
+  o.volume = v;
+  o.width = 4;
+  o.height = 2;
+  o.radius = 2;
+  o.pitch_mm = 0.5;
+  o.thickness_mm = 2.0;
+  o.photons = 400;
+  const Sample s = acquire(test::context(), o);
+  CHECK(s.info.material == "custom");
+  for (int c = 0; c < 3; ++c) {
+    CHECK(s.window_albedo(c, s.point(0, 0)) == 0.0);
+    CHECK(s.window_albedo(c, s.point(3, 1)) > 0.1);
+  }
+  o.thickness_mm = 3.0;
+  CHECK_THROWS_AS(validate(o), InputError);  // the volume's thickness must match
 }
