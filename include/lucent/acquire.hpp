@@ -75,7 +75,7 @@ struct AcquireOptions {
 
   std::uint64_t material_seed = 1;  ///< pattern of the procedural materials (grains, cracks, veins)
   int voxels_per_pixel = 2;         ///< lateral voxel resolution of procedural materials, 1 .. 8
-  int layers = 0;                   ///< voxel layers through the thickness; 0 = about cubic voxels
+  int layers = 0;                   ///< voxel layers through the thickness, 0 .. 256; 0 = about cubic (<= 64)
   /// A custom slab; overrides `material`, `voxels_per_pixel` and `layers`; its thickness must
   /// equal `thickness_mm`.
   std::shared_ptr<const Volume> volume;
@@ -88,7 +88,7 @@ struct AcquireStats {
   std::uint64_t photons = 0;            ///< photons traced, all points and channels
   std::uint64_t scattering_events = 0;  ///< real scattering collisions (not absorptions, not null)
   std::uint64_t null_collisions = 0;    ///< delta-tracking null collisions
-  std::uint64_t lost_photons = 0;       ///< stopped by the collision cap (counted as absorbed)
+  std::uint64_t lost_photons = 0;       ///< stopped by the step cap (counted as absorbed)
   /// Per channel, fractions of the photons that entered: left through the window, left through
   /// the top elsewhere (outside the window or the sample), left through the bottom, absorbed
   /// (lost photons included). The four add up to 1 per channel.
@@ -116,7 +116,8 @@ Volume make_volume(const AcquireOptions& options);
 
 /// Throws InputError (naming the option) when `options` are out of the documented ranges:
 /// sizes, radius > max(width, height), photons 0 or > 1e9, negative or non-finite coefficients,
-/// coefficients above 1e4/mm, |g| >= 1, eta outside [1, 3], unknown material.
+/// coefficients above 1e4/mm, |g| >= 1, eta outside [1, 3], unknown material, a sample above
+/// 8 GiB or a voxel grid above 2^28 voxels, a custom volume that is malformed.
 void validate(const AcquireOptions& options);
 
 /// Simulates the acquisition on ctx's device: for every pixel centre, `photons` photons per
