@@ -57,27 +57,35 @@ struct Stats {
 
 namespace {
 
-// Table-I statistics of |R - R^| where rd_hat(c, i, k, o) gives R^ at a valid entry.
+// Table-I statistics of |R - R^| where rd_hat(c) returns recon(i, k, o), R^ at a valid entry.
+// With `reciprocal` (a model: R^(i, o) == R^(o, i) exactly) each pair is reconstructed once and
+// scored against both R_d(i, o) and R_d(o, i).
 template <class Recon>
-ModelErrors error_stats(const Sample& sample, Recon&& rd_hat) {
+ModelErrors error_stats(const Sample& sample, bool reciprocal, Recon&& rd_hat) {
   const int N = sample.points(), K = sample.window_size();
+  const Window win = sample.window();
+  const int centre = win.index(0, 0);
   // Per point and channel: sum |R - R^|, sum R, sum (R - R^)^2, sum R^2.
   std::vector<double> abs_err(std::size_t(N) * kChannels, 0.0), energy(std::size_t(N) * kChannels, 0.0),
       sq_err(std::size_t(N) * kChannels, 0.0), sq(std::size_t(N) * kChannels, 0.0);
+  auto score = [&](int c, int i, int k, double rh) {
+    const std::size_t b = std::size_t(i) * kChannels + c;
+    const double r = sample.at(c, i, k), e = r - rh;
+    abs_err[b] += std::fabs(e);
+    energy[b] += std::fabs(r);
+    sq_err[b] += e * e;
+    sq[b] += r * r;
+  };
   for (int c = 0; c < kChannels; ++c) {
     const auto recon = rd_hat(c);
-    for (int i = 0; i < N; ++i) {
-      const std::size_t b = std::size_t(i) * kChannels + c;
-      for (int k = 0; k < K; ++k) {
+    for (int i = 0; i < N; ++i)
+      for (int k = reciprocal ? centre : 0; k < K; ++k) {
         const int o = sample.exit_point(i, k);
         if (o < 0) continue;
-        const double r = sample.at(c, i, k), e = r - recon(i, k, o);
-        abs_err[b] += std::fabs(e);
-        energy[b] += std::fabs(r);
-        sq_err[b] += e * e;
-        sq[b] += r * r;
+        const double rh = recon(i, k, o);
+        score(c, i, k, rh);
+        if (reciprocal && k != centre) score(c, o, win.mirror(k), rh);
       }
-    }
   }
   ModelErrors out;
   Stats l1, l2;
@@ -113,7 +121,7 @@ ModelErrors error_stats(const Sample& sample, Recon&& rd_hat) {
 
 ModelErrors evaluate(const Sample& sample, const Model& model) {
   check_geometry(sample, model);
-  return error_stats(sample, [&](int c) {
+  return error_stats(sample, true, [&](int c) {
     return [recon = std::make_shared<fit::ChannelRecon>(model, c)](int i, int k, int o) { return recon->rd(i, k, o); };
   });
 }
@@ -121,7 +129,7 @@ ModelErrors evaluate(const Sample& sample, const Model& model) {
 ModelErrors evaluate(const Sample& sample, const Sample& other) {
   if (sample.width() != other.width() || sample.height() != other.height() || sample.radius() != other.radius())
     throw InputError("", "", "the two samples differ in size or window radius");
-  return error_stats(sample, [&](int c) {
+  return error_stats(sample, false, [&](int c) {
     return [&other, c](int i, int k, int) { return double(other.at(c, i, k)); };
   });
 }
