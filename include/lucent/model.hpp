@@ -35,8 +35,12 @@ class RadialKnots {
   /// first interval is one pixel (so the d = 0 and d = 1 samples each own a knot); uniform
   /// when r_max < S - 1 leaves no room for growth. S >= 2, r_max > 0.
   static RadialKnots quadratic(int S, double r_max);
+  /// S knots r_0 = 0, then r_s = q^(s-1) (r_1 = 1 pixel) growing geometrically to r_max: spacing
+  /// proportional to r, matched to the exponential-like falloff of diffusion profiles.
+  /// Falls back to quadratic() when r_max < S - 1.
+  static RadialKnots geometric(int S, double r_max);
   /// The default for a window of radius R: S knots up to the window corner R sqrt(2).
-  static RadialKnots for_window(int S, int R) { return quadratic(S, R * 1.4142135623730951); }
+  static RadialKnots for_window(int S, int R) { return geometric(S, R * 1.4142135623730951); }
 
   int size() const { return static_cast<int>(r_.size()); }
   float radius(int s) const { return r_[s]; }

@@ -41,6 +41,17 @@ RadialKnots RadialKnots::quadratic(int S, double r_max) {
   return RadialKnots(std::move(r));
 }
 
+RadialKnots RadialKnots::geometric(int S, double r_max) {
+  if (S < 2 || !(r_max > 0)) throw InputError("", "knots", "need at least 2 knots and a positive radius");
+  // r_0 = 0, r_1 = 1, r_s = q^(s-1) up to r_{S-1} = r_max; uniform when r_max < S - 1 (q < ~1).
+  if (S == 2 || r_max <= S - 1) return quadratic(S, r_max);
+  const double q = std::pow(r_max, 1.0 / (S - 2));
+  std::vector<float> r(S, 0.0f);
+  for (int s = 1; s < S; ++s) r[s] = static_cast<float>(std::pow(q, s - 1));
+  r[S - 1] = static_cast<float>(r_max);
+  return RadialKnots(std::move(r));
+}
+
 RadialKnots::Hat RadialKnots::hat(double r) const {
   const int S = size();
   if (r >= r_[S - 1]) {

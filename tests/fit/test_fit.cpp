@@ -16,13 +16,18 @@
 
 using namespace lucent;
 
-TEST_CASE("fit: radial knots are quadratic, start at 0 and 1, end at the window corner", "[fit]") {
+TEST_CASE("fit: radial knots start at 0 and 1, grow, and end at the window corner", "[fit]") {
   const RadialKnots k = RadialKnots::for_window(8, 17);
   REQUIRE(k.size() == 8);
   CHECK(k.radius(0) == 0.0f);
   CHECK(k.radius(1) == Approx(1.0));
   CHECK(k.radius(7) == Approx(17 * std::sqrt(2.0)));
-  for (int s = 2; s < 8; ++s) CHECK(k.radius(s) - k.radius(s - 1) > k.radius(s - 1) - k.radius(s - 2));
+  for (int s = 3; s < 8; ++s) CHECK(k.radius(s) - k.radius(s - 1) > k.radius(s - 1) - k.radius(s - 2));
+  // Geometric from r_1 = 1: constant ratio.
+  CHECK(k.radius(3) / k.radius(2) == Approx(k.radius(2) / k.radius(1)));
+  const RadialKnots qk = RadialKnots::quadratic(8, 17 * std::sqrt(2.0));
+  CHECK(qk.radius(1) == Approx(1.0));
+  for (int s = 2; s < 8; ++s) CHECK(qk.radius(s) - qk.radius(s - 1) > qk.radius(s - 1) - qk.radius(s - 2));
   // More knots than the radius allows growth for: uniform.
   const RadialKnots u = RadialKnots::quadratic(40, 4.0);
   CHECK(u.radius(39) == Approx(4.0));
