@@ -44,7 +44,7 @@ struct FitOptions {
   /// the units of R_d): the fit target is max(Q - c_sparse, eps). Paper range 0.01 - 0.2.
   double sparsity = 0.01;
   NmfLoss loss = NmfLoss::GKL;
-  std::uint64_t seed = 1;    ///< deterministic initialisation of F and H
+  std::uint64_t seed = 1;      ///< deterministic initialisation of F and H
   bool compute_errors = true;  ///< fill Model::fit.errors against the sample
 };
 
@@ -67,7 +67,9 @@ Model fit_subedit(const Sample& sample, const SubEditOptions& options = {}, cons
 
 /// Number of radial samples at which SubEdit stores as many floats per point as our model with
 /// `terms` and `knots`: S + 2 T.
-inline int subedit_samples_for_equal_storage(int terms, int knots) { return knots + 2 * terms; }
+inline int subedit_samples_for_equal_storage(int terms, int knots) {
+  return knots + 2 * terms;
+}
 
 /// Table-I errors of `model` against the measured `sample` (DESIGN §1.3). Throws InputError when
 /// the geometry (size, window radius) differs or the sample holds no energy.
@@ -80,16 +82,16 @@ ModelErrors evaluate(const Sample& sample, const Sample& other);
 /// Timing of the NMF iteration (one channel: H update + F update, objective off) on `ctx`'s device.
 struct NmfBenchmark {
   int terms = 0;
-  int iterations = 0;             ///< timed iterations (after one warm-up)
+  int iterations = 0;                ///< timed iterations (after one warm-up)
   double seconds_per_iteration = 0;  ///< best of the timed iterations
   double flops_per_iteration = 0;    ///< 12 T per valid window entry (see docs/fitting.md)
   double gflops = 0;
-  bool device_timed = false;      ///< device (profiling) time rather than host wall time
+  bool device_timed = false;  ///< device (profiling) time rather than host wall time
 };
 
 /// Times `iterations` NMF iterations of channel 0 of `sample` at `terms` terms.
 NmfBenchmark time_nmf(const Context& ctx, const Sample& sample, int terms, int iterations = 5,
-                   NmfLoss loss = NmfLoss::GKL);
+                      NmfLoss loss = NmfLoss::GKL);
 
 /// R^_d of every valid window entry as a Sample of the model's geometry (for `eval --recon`).
 Sample reconstruct(const Model& model);

@@ -69,8 +69,8 @@ struct Factors {
   std::vector<float> H;  ///< T x N, H[t * N + j]
 
   Factors() = default;
-  Factors(int terms, int points) : T(terms), N(points), F(std::size_t(terms) * points, 0.0f),
-                                   H(std::size_t(terms) * points, 0.0f) {}
+  Factors(int terms, int points)
+      : T(terms), N(points), F(std::size_t(terms) * points, 0.0f), H(std::size_t(terms) * points, 0.0f) {}
   bool empty() const { return T == 0; }
   float& f(int i, int t) { return F[std::size_t(i) * T + t]; }
   float f(int i, int t) const { return F[std::size_t(i) * T + t]; }
@@ -111,15 +111,15 @@ struct ModelErrors {
 
 /// What the fit did (stored in the model file header).
 struct FitFacts {
-  std::string loss;              ///< "gkl", "residual", "subedit-anls"
-  double sparsity = 0;           ///< c_sparse
+  std::string loss;     ///< "gkl", "residual", "subedit-anls"
+  double sparsity = 0;  ///< c_sparse
   std::uint64_t seed = 0;
   int max_iterations = 0;
-  double tolerance = 0;          ///< relative objective change that stops the fit
+  double tolerance = 0;  ///< relative objective change that stops the fit
   std::array<int, kChannels> iterations{};
   std::array<double, kChannels> objective{};  ///< final objective per channel
-  double seconds = 0;            ///< wall time of the fit
-  ModelErrors errors;            ///< against the fitted sample (filled by the fit)
+  double seconds = 0;                         ///< wall time of the fit
+  ModelErrors errors;                         ///< against the fitted sample (filled by the fit)
 };
 
 /// The model of one planar sample. Geometry matches the sample it was fitted to.

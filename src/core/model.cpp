@@ -10,7 +10,9 @@
 
 namespace lucent {
 
-const char* to_string(ModelKind kind) { return kind == ModelKind::Ours ? "ours" : "subedit"; }
+const char* to_string(ModelKind kind) {
+  return kind == ModelKind::Ours ? "ours" : "subedit";
+}
 
 ModelKind model_kind_from_string(const std::string& text) {
   if (text == "ours") return ModelKind::Ours;
@@ -34,7 +36,10 @@ RadialKnots RadialKnots::quadratic(int S, double r_max) {
   const double n = S - 1;
   double b = (r_max - n) / (n * n - n);
   double a = 1 - b;
-  if (S == 2 || b < 0) { a = r_max / n; b = 0; }  // too many knots for growth: uniform
+  if (S == 2 || b < 0) {
+    a = r_max / n;
+    b = 0;
+  }  // too many knots for growth: uniform
   std::vector<float> r(S);
   for (int s = 0; s < S; ++s) r[s] = static_cast<float>(a * s + b * double(s) * s);
   r[S - 1] = static_cast<float>(r_max);
@@ -80,8 +85,10 @@ double Factors::fh(int i, int j) const {
 
 bool EditMaps::identity() const {
   for (int c = 0; c < kChannels; ++c) {
-    for (float a : albedo_scale[c]) if (a != 1.0f) return false;
-    for (float s : range_scale[c]) if (s != 1.0f) return false;
+    for (float a : albedo_scale[c])
+      if (a != 1.0f) return false;
+    for (float s : range_scale[c])
+      if (s != 1.0f) return false;
   }
   return true;
 }
@@ -89,11 +96,17 @@ bool EditMaps::identity() const {
 // ---- Model ------------------------------------------------------------------------------------
 
 Model::Model(ModelKind kind, int width, int height, int radius, double pitch_mm, RadialKnots knots, int terms)
-    : kind_(kind), W_(width), H_(height), R_(radius), T_(kind == ModelKind::SubEdit ? 0 : terms),
-      pitch_(pitch_mm), knots_(std::move(knots)) {
+    : kind_(kind),
+      W_(width),
+      H_(height),
+      R_(radius),
+      T_(kind == ModelKind::SubEdit ? 0 : terms),
+      pitch_(pitch_mm),
+      knots_(std::move(knots)) {
   if (width <= 0 || height <= 0 || radius < 0)
-    throw InputError("", "", "model size " + std::to_string(width) + "x" + std::to_string(height) +
-                                 " with window radius " + std::to_string(radius) + " is impossible");
+    throw InputError("", "",
+                     "model size " + std::to_string(width) + "x" + std::to_string(height) + " with window radius " +
+                         std::to_string(radius) + " is impossible");
   if (!(pitch_mm > 0) || !std::isfinite(pitch_mm)) throw InputError("", "", "model pitch must be positive");
   if (terms < 0) throw InputError("", "", "the number of NMF terms must be >= 0, got " + std::to_string(terms));
   if (knots_.size() < 2) throw InputError("", "knots", "a model needs at least 2 radial knots");
@@ -166,8 +179,8 @@ std::size_t Model::factored_bytes() const {
 }
 
 namespace {
-void check_plane(const std::string& file, const std::string& what, const std::vector<float>& v,
-                 std::size_t expected, bool positive) {
+void check_plane(const std::string& file, const std::string& what, const std::vector<float>& v, std::size_t expected,
+                 bool positive) {
   if (v.size() != expected)
     throw InputError(file, what, "holds " + std::to_string(v.size()) + " values, expected " + std::to_string(expected));
   for (std::size_t n = 0; n < v.size(); ++n) {

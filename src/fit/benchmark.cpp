@@ -11,7 +11,8 @@
 namespace lucent {
 
 NmfBenchmark time_nmf(const Context& ctx, const Sample& sample, int terms, int iterations, NmfLoss loss) {
-  if (terms < 1 || terms > kMaxTerms) throw InputError("", "--terms", "terms must be in 1.." + std::to_string(kMaxTerms));
+  if (terms < 1 || terms > kMaxTerms)
+    throw InputError("", "--terms", "terms must be in 1.." + std::to_string(kMaxTerms));
   if (iterations < 1) throw InputError("", "--timing-iterations", "need at least one timed iteration");
   check_fittable(sample);
   const RadialKnots knots = RadialKnots::for_window(8, std::max(sample.radius(), 1));

@@ -16,7 +16,12 @@ namespace lucent {
 namespace fit {
 
 ChannelRecon::ChannelRecon(const Model& m, int c)
-    : model_(m), c_(c), S_(m.knot_count()), T_(m.terms()), win_(m.window()), edited_(!m.edits.identity()),
+    : model_(m),
+      c_(c),
+      S_(m.knot_count()),
+      T_(m.terms()),
+      win_(m.window()),
+      edited_(!m.edits.identity()),
       hats_(window_hats(m.window(), m.knots())) {
   if (m.kind() == ModelKind::SubEdit) {
     u_.resize(std::size_t(m.points()) * S_);
@@ -37,19 +42,25 @@ namespace {
 
 void check_geometry(const Sample& s, const Model& m) {
   if (s.width() != m.width() || s.height() != m.height())
-    throw InputError("", "", "model is " + std::to_string(m.width()) + "x" + std::to_string(m.height()) +
-                                 " points but the sample is " + std::to_string(s.width()) + "x" +
-                                 std::to_string(s.height()));
+    throw InputError("", "",
+                     "model is " + std::to_string(m.width()) + "x" + std::to_string(m.height()) +
+                         " points but the sample is " + std::to_string(s.width()) + "x" + std::to_string(s.height()));
   if (s.radius() != m.radius())
-    throw InputError("", "", "model window radius " + std::to_string(m.radius()) + " differs from the sample's " +
-                                 std::to_string(s.radius()));
+    throw InputError("", "",
+                     "model window radius " + std::to_string(m.radius()) + " differs from the sample's " +
+                         std::to_string(s.radius()));
 }
 
 // Running min / sum / max of per-point values.
 struct Stats {
   double mn = std::numeric_limits<double>::infinity(), mx = 0, sum = 0;
   long n = 0;
-  void add(double v) { mn = std::min(mn, v); mx = std::max(mx, v); sum += v; ++n; }
+  void add(double v) {
+    mn = std::min(mn, v);
+    mx = std::max(mx, v);
+    sum += v;
+    ++n;
+  }
   ErrorStats get() const { return n ? ErrorStats{mn, sum / double(n), mx} : ErrorStats{}; }
 };
 
@@ -96,11 +107,16 @@ ModelErrors error_stats(const Sample& sample, bool reciprocal, Recon&& rd_hat) {
     double a = 0, e = 0, q = 0, s2 = 0;
     for (int c = 0; c < kChannels; ++c) {
       const std::size_t b = std::size_t(i) * kChannels + c;
-      a += abs_err[b]; e += energy[b]; q += sq_err[b]; s2 += sq[b];
-      sec[c] += sq_err[b]; ssc[c] += sq[b];
+      a += abs_err[b];
+      e += energy[b];
+      q += sq_err[b];
+      s2 += sq[b];
+      sec[c] += sq_err[b];
+      ssc[c] += sq[b];
       if (energy[b] > 0) l1c[c].add(abs_err[b] / energy[b]);
     }
-    se += q; ss += s2;
+    se += q;
+    ss += s2;
     // A point whose window holds no energy has no relative error; it is left out of the stats.
     if (e > 0) l1.add(a / e);
     if (s2 > 0) l2.add(std::sqrt(q / s2));
@@ -129,9 +145,8 @@ ModelErrors evaluate(const Sample& sample, const Model& model) {
 ModelErrors evaluate(const Sample& sample, const Sample& other) {
   if (sample.width() != other.width() || sample.height() != other.height() || sample.radius() != other.radius())
     throw InputError("", "", "the two samples differ in size or window radius");
-  return error_stats(sample, false, [&](int c) {
-    return [&other, c](int i, int k, int) { return double(other.at(c, i, k)); };
-  });
+  return error_stats(sample, false,
+                     [&](int c) { return [&other, c](int i, int k, int) { return double(other.at(c, i, k)); }; });
 }
 
 Sample reconstruct(const Model& model) {

@@ -1,6 +1,8 @@
 // fit_model(): our representation end to end (paper §III-C, DESIGN §1.2): per channel symmetrise,
 // fit the isotropic term, build the NMF target on Omega, run the multiplicative updates on the
 // device until the objective settles, and store knots and unpadded factors in the Model.
+#include "lucent/fit.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -9,11 +11,12 @@
 #include "fit/nmf_solver.hpp"
 #include "fit/profile.hpp"
 #include "lucent/error.hpp"
-#include "lucent/fit.hpp"
 
 namespace lucent {
 
-const char* to_string(NmfLoss loss) { return loss == NmfLoss::GKL ? "gkl" : "residual"; }
+const char* to_string(NmfLoss loss) {
+  return loss == NmfLoss::GKL ? "gkl" : "residual";
+}
 
 NmfLoss nmf_loss_from_string(const std::string& text) {
   if (text == "gkl") return NmfLoss::GKL;
@@ -38,9 +41,11 @@ namespace {
 
 void check_options(const FitOptions& o) {
   if (o.terms < 1 || o.terms > kMaxTerms)
-    throw InputError("", "--terms", "the number of NMF terms must be in 1.." + std::to_string(kMaxTerms) + ", got " +
-                                        std::to_string(o.terms));
-  if (o.knots < 2 || o.knots > 256) throw InputError("", "--knots", "need 2..256 radial knots, got " + std::to_string(o.knots));
+    throw InputError(
+        "", "--terms",
+        "the number of NMF terms must be in 1.." + std::to_string(kMaxTerms) + ", got " + std::to_string(o.terms));
+  if (o.knots < 2 || o.knots > 256)
+    throw InputError("", "--knots", "need 2..256 radial knots, got " + std::to_string(o.knots));
   if (o.max_iterations < 1) throw InputError("", "--iterations", "need at least one iteration");
   if (!(o.sparsity >= 0) || !(o.sparsity < 1)) throw InputError("", "--sparsity", "c_sparse must be in [0, 1)");
   if (!(o.tolerance >= 0)) throw InputError("", "--tolerance", "the tolerance must be >= 0");

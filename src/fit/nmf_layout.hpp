@@ -49,9 +49,7 @@ struct NmfLayout {
   /// Floats of F or H on the padded grid: Wp x Hp points x TP terms.
   std::size_t factor_floats() const { return std::size_t(Wp) * Hp * TP; }
   /// Index of term t of point (x, y) in a padded factor array; x in [-R, W + R), y in [-top, H + top).
-  std::size_t factor(int t, int x, int y) const {
-    return (std::size_t(y + top) * Wp + (x + R)) * TP + t;
-  }
+  std::size_t factor(int t, int x, int y) const { return (std::size_t(y + top) * Wp + (x + R)) * TP + t; }
   /// Offset on the factor grid of the exit of window entry k, dy * Wp + dx with dy = k / side - R,
   /// dx = k % side - R, for every k a kernel chunk can reach (past K too).
   std::vector<int> grid_offsets() const {

@@ -2,13 +2,12 @@
 // of every iteration, and the deterministic initialisation. Device code: kernels/nmf.cl.
 #include "fit/nmf_solver.hpp"
 
-#include "fit/profile.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
 
+#include "fit/profile.hpp"
 #include "lucent/error.hpp"
 
 namespace lucent::fit {
@@ -19,8 +18,8 @@ namespace {
 constexpr std::size_t kLocalX = 16, kLocalY = 1;
 
 std::string build_options(const NmfLayout& lay, int S) {
-  return "-DTV=" + std::to_string(lay.TV) + " -DNV=" + std::to_string(lay.TP / lay.TV) + " -DPY=" + std::to_string(lay.PY) +
-         " -DS=" + std::to_string(S);
+  return "-DTV=" + std::to_string(lay.TV) + " -DNV=" + std::to_string(lay.TP / lay.TV) +
+         " -DPY=" + std::to_string(lay.PY) + " -DS=" + std::to_string(S);
 }
 
 }  // namespace
@@ -118,7 +117,9 @@ double NmfSolver::run_objective(bool write_fh) {
   return sum_partials(groups_);
 }
 
-double NmfSolver::objective() { return run_objective(false); }
+double NmfSolver::objective() {
+  return run_objective(false);
+}
 
 double NmfSolver::reconstruct(std::vector<float>& fh) {
   const double d = run_objective(true);
@@ -190,7 +191,8 @@ void initial_factors(const NmfLayout& lay, std::uint64_t seed, int channel, std:
         const std::uint64_t p = std::uint64_t(y) * lay.W + x;
         // FH starts within ~10% of 1, the isotropic term alone: the fit can only improve on it.
         F[lay.factor(t, x, y)] = static_cast<float>(1.0 + kInitSpread * (uniform(seed, 2 * channel, t, p) - 0.5));
-        H[lay.factor(t, x, y)] = static_cast<float>((1.0 + kInitSpread * (uniform(seed, 2 * channel + 1, t, p) - 0.5)) / lay.T);
+        H[lay.factor(t, x, y)] =
+            static_cast<float>((1.0 + kInitSpread * (uniform(seed, 2 * channel + 1, t, p) - 0.5)) / lay.T);
       }
 }
 

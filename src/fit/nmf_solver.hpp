@@ -113,7 +113,8 @@ std::vector<double> reference_update_f(const NmfLayout& lay, const NmfData& d, c
                                        const std::vector<float>& H, double* objective);
 
 /// Deterministic initial factors: F ~ U(0.9, 1.1), H ~ U(0.9, 1.1) / T on the sample's points (so
-/// FH ~ 1: the isotropic term alone, the size of the residual Q), 0 on the padding. Depends only on (seed, channel, t, point).
+/// FH ~ 1: the isotropic term alone, the size of the residual Q), 0 on the padding. Depends only on (seed, channel, t,
+/// point).
 void initial_factors(const NmfLayout& lay, std::uint64_t seed, int channel, std::vector<float>& F,
                      std::vector<float>& H);
 

@@ -36,12 +36,16 @@ Eigen::VectorXd nnls_normal(const Eigen::MatrixXd& M, const Eigen::VectorXd& b) 
     int j = -1;
     double best = tol;
     for (int i = 0; i < n; ++i)
-      if (!passive[i] && g(i) > best) { best = g(i); j = i; }
+      if (!passive[i] && g(i) > best) {
+        best = g(i);
+        j = i;
+      }
     if (j < 0) break;
     passive[j] = 1;
     for (int inner = 0; inner < 3 * n + 3; ++inner) {
       std::vector<int> idx;
-      for (int i = 0; i < n; ++i) if (passive[i]) idx.push_back(i);
+      for (int i = 0; i < n; ++i)
+        if (passive[i]) idx.push_back(i);
       const Eigen::VectorXd z = solve_passive(M, b, idx, ridge);
       bool feasible = true;
       for (int a = 0; a < z.size(); ++a) feasible = feasible && z(a) > 0;
@@ -55,11 +59,17 @@ Eigen::VectorXd nnls_normal(const Eigen::MatrixXd& M, const Eigen::VectorXd& b) 
       for (int a = 0; a < z.size(); ++a)
         if (z(a) <= 0) {
           const double t = x(idx[a]) / (x(idx[a]) - z(a));
-          if (hit < 0 || t < alpha) { alpha = t; hit = a; }
+          if (hit < 0 || t < alpha) {
+            alpha = t;
+            hit = a;
+          }
         }
       for (int a = 0; a < z.size(); ++a) {
         x(idx[a]) += alpha * (z(a) - x(idx[a]));
-        if (a == hit || x(idx[a]) <= 0) { x(idx[a]) = 0; passive[idx[a]] = 0; }
+        if (a == hit || x(idx[a]) <= 0) {
+          x(idx[a]) = 0;
+          passive[idx[a]] = 0;
+        }
       }
     }
   }

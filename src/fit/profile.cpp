@@ -10,7 +10,9 @@
 namespace lucent::fit {
 
 namespace {
-float peak(const float* v, int S) { return *std::max_element(v, v + S); }
+float peak(const float* v, int S) {
+  return *std::max_element(v, v + S);
+}
 }  // namespace
 
 std::vector<RadialKnots::Hat> window_hats(const Window& win, const RadialKnots& knots) {

@@ -28,7 +28,9 @@ class ChannelRecon {
   }
 
  private:
-  static double interp(const float* v, const RadialKnots::Hat& h) { return double(h.w0) * v[h.s] + double(h.w1) * v[h.s + 1]; }
+  static double interp(const float* v, const RadialKnots::Hat& h) {
+    return double(h.w0) * v[h.s] + double(h.w1) * v[h.s + 1];
+  }
   double dot(int i, int j) const {
     const float* f = F_ + std::size_t(i) * T_;
     const float* h = Ht_.data() + std::size_t(j) * T_;

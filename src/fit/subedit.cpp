@@ -16,12 +16,14 @@ namespace lucent {
 
 namespace {
 
-double interp(const float* v, const RadialKnots::Hat& h) { return double(h.w0) * v[h.s] + double(h.w1) * v[h.s + 1]; }
+double interp(const float* v, const RadialKnots::Hat& h) {
+  return double(h.w0) * v[h.s] + double(h.w1) * v[h.s + 1];
+}
 
 // One Gauss-Seidel sweep over the points of one channel; u is [i][s] (updated in place).
 // Returns the squared error of the profiles before each point's update.
-double sweep(const fit::NmfLayout& lay, const std::vector<float>& P, const std::vector<RadialKnots::Hat>& hats,
-             int S, std::vector<float>& u) {
+double sweep(const fit::NmfLayout& lay, const std::vector<float>& P, const std::vector<RadialKnots::Hat>& hats, int S,
+             std::vector<float>& u) {
   const Window win = lay.window();
   const int centre = win.index(0, 0);
   Eigen::MatrixXd M(S, S);

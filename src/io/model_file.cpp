@@ -14,8 +14,12 @@ namespace {
 
 const char* const kRGB[kChannels] = {"R", "G", "B"};
 
-std::string layer(const std::string& base, int index, int c) { return base + "." + std::to_string(index) + "." + kRGB[c]; }
-std::string edit_layer(const char* what, int c) { return std::string("edit.") + what + "." + kRGB[c]; }
+std::string layer(const std::string& base, int index, int c) {
+  return base + "." + std::to_string(index) + "." + kRGB[c];
+}
+std::string edit_layer(const char* what, int c) {
+  return std::string("edit.") + what + "." + kRGB[c];
+}
 
 // Error statistics as three double attributes <name>.min/.avg/.max (doubles: exact round trip).
 void put_stats(Attributes& a, const std::string& name, const ErrorStats& e) {
@@ -140,7 +144,8 @@ std::vector<std::vector<float>> read_planes(const exr::Reader& r, const std::vec
 
 Model read_model(const std::string& path) {
   const exr::Reader r(path);
-  if (!r.has("lucent.kind")) throw InputError(path, "attribute lucent.kind", "not a lucent model file (no lucent.kind)");
+  if (!r.has("lucent.kind"))
+    throw InputError(path, "attribute lucent.kind", "not a lucent model file (no lucent.kind)");
   const std::string kind = r.string_attr("lucent.kind");
   if (kind != "model")
     throw InputError(path, "attribute lucent.kind", "is a lucent \"" + kind + "\" file, not a model (\"model\")");

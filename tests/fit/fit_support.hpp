@@ -19,7 +19,8 @@ inline Sample make_sample(int W, int H, int R, const std::function<double(int, i
   for (int c = 0; c < kChannels; ++c)
     for (int i = 0; i < s.points(); ++i)
       for (int k = 0; k < s.window_size(); ++k)
-        if (s.valid(i, k)) s.at(c, i, k) = static_cast<float>(fn(c, s.px(i), s.py(i), s.window().dx(k), s.window().dy(k)));
+        if (s.valid(i, k))
+          s.at(c, i, k) = static_cast<float>(fn(c, s.px(i), s.py(i), s.window().dx(k), s.window().dy(k)));
   return s;
 }
 
@@ -28,7 +29,8 @@ inline Sample make_sample(int W, int H, int R, const std::function<double(int, i
 inline Sample blocked_sample(int W = 12, int H = 10, int R = 3, int crack = 5) {
   return make_sample(W, H, R, [=](int c, int x, int y, int dx, int dy) {
     const double r = std::hypot(double(dx), double(dy));
-    const double ax = 1.0 + 0.3 * std::sin(0.7 * x + 0.4 * y), ao = 1.0 + 0.3 * std::sin(0.7 * (x + dx) + 0.4 * (y + dy));
+    const double ax = 1.0 + 0.3 * std::sin(0.7 * x + 0.4 * y),
+                 ao = 1.0 + 0.3 * std::sin(0.7 * (x + dx) + 0.4 * (y + dy));
     const bool crosses = (x <= crack) != (x + dx <= crack);
     return (0.8 + 0.1 * c) * std::sqrt(ax * ao) * std::exp(-r / (1.2 + 0.3 * c)) * (crosses ? 0.1 : 1.0);
   });

@@ -1,7 +1,6 @@
 // `lucent fit`, `lucent eval` and `lucent bench nmf` end to end on tiny atlases: outputs, JSON,
 // and the bad-input paths (exit code, message naming the file, no half-written output).
 #include <catch2/catch.hpp>
-
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -14,7 +13,9 @@
 using namespace lucent;
 
 namespace {
-std::string q(const std::string& s) { return "'" + s + "'"; }
+std::string q(const std::string& s) {
+  return "'" + s + "'";
+}
 }  // namespace
 
 TEST_CASE("fit: CLI fit and eval on a tiny atlas", "[fit][cli]") {
@@ -35,8 +36,8 @@ TEST_CASE("fit: CLI fit and eval on a tiny atlas", "[fit][cli]") {
   CHECK(read_model(sub).kind() == ModelKind::SubEdit);
 
   const std::string recon = dir.file("recon.exr");
-  const auto ev = test::run_cli("eval " + q(sample) + " " + q(ours) + " " + q(sub) + " --json --per-channel --recon " +
-                                q(recon));
+  const auto ev =
+      test::run_cli("eval " + q(sample) + " " + q(ours) + " " + q(sub) + " --json --per-channel --recon " + q(recon));
   INFO(ev.err);
   REQUIRE(ev.code == 0);
   const auto e = nlohmann::json::parse(ev.out);

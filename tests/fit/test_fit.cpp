@@ -2,7 +2,6 @@
 // form, our fit on homogeneous and crack-blocked samples, and the physics of the reconstruction
 // (reciprocity, non-negativity) and the Table-I error definitions.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <vector>
 

@@ -1,7 +1,6 @@
 // The model file: load-then-save is exact, and every reader check (corrupt file, wrong kind,
 // missing layer, NaN, negative values, sizes) gives an InputError naming the file.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <filesystem>
 #include <fstream>

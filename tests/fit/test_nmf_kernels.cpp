@@ -1,8 +1,7 @@
 // kernels/nmf.cl against its double CPU references (src/fit/nmf_reference.cpp), and the NMF
 // invariants: the objective never increases (both losses), a rank-1 target is recovered exactly.
-#include <catch2/catch.hpp>
-
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -43,7 +42,9 @@ double max_rel_diff(const NmfLayout& lay, const std::vector<float>& dev, const s
   return worst;
 }
 
-std::vector<float> to_float(const std::vector<double>& v) { return std::vector<float>(v.begin(), v.end()); }
+std::vector<float> to_float(const std::vector<double>& v) {
+  return std::vector<float>(v.begin(), v.end());
+}
 
 }  // namespace
 
@@ -123,7 +124,9 @@ TEST_CASE("fit: nmf recovers a rank-1 target exactly", "[fit][nmf]") {
   const NmfLayout lay(16, 9, 2, 1);
   const RadialKnots knots = RadialKnots::for_window(4, 2);
   const std::vector<float> g = {2.0f, 1.0f, 0.6f, 0.2f};
-  auto f = [](int x, int y) { return 0.5 + 0.05 * x + 0.3 * std::cos(0.9 * x) * std::sin(0.5 * y + 0.2) + 0.1 * (y % 3); };
+  auto f = [](int x, int y) {
+    return 0.5 + 0.05 * x + 0.3 * std::cos(0.9 * x) * std::sin(0.5 * y + 0.2) + 0.1 * (y % 3);
+  };
   std::vector<float> P(lay.entry_floats(), fit::kNoEntry), iso;
   for (int i = 0; i < lay.points(); ++i) iso.insert(iso.end(), g.begin(), g.end());
   const Window win = lay.window();

@@ -70,22 +70,34 @@ void run_bench_nmf(const BenchNmfArgs& a) {
 
   const std::size_t orig = original_bytes(s);
   if (a.json) {
-    nlohmann::json j = {{"benchmark", "nmf"}, {"device", ctx.device().device_name},
-                        {"peak_gflops", peak.fma_gflops}, {"sample", a.sample},
-                        {"width", s.width()}, {"height", s.height()}, {"radius", s.radius()},
-                        {"valid_entries", s.valid_entries()}, {"original_bytes", orig}, {"loss", a.loss},
+    nlohmann::json j = {{"benchmark", "nmf"},
+                        {"device", ctx.device().device_name},
+                        {"peak_gflops", peak.fma_gflops},
+                        {"sample", a.sample},
+                        {"width", s.width()},
+                        {"height", s.height()},
+                        {"radius", s.radius()},
+                        {"valid_entries", s.valid_entries()},
+                        {"original_bytes", orig},
+                        {"loss", a.loss},
                         {"flop_count", "12 T per valid window entry per iteration and channel"}};
     if (noise.valid) j["noise_floor"] = err_json(noise);
     for (const Row& r : rows) {
-      nlohmann::json row = {{"terms", r.T}, {"seconds_per_iteration", r.timing.seconds_per_iteration},
-                            {"gflops", r.timing.gflops}, {"fraction_of_peak", r.timing.gflops / peak.fma_gflops},
-                            {"device_timed", r.timing.device_timed}, {"fit_seconds", r.ours.fit.seconds},
-                            {"iterations", r.ours.fit.iterations}, {"factored_bytes", r.ours.factored_bytes()},
+      nlohmann::json row = {{"terms", r.T},
+                            {"seconds_per_iteration", r.timing.seconds_per_iteration},
+                            {"gflops", r.timing.gflops},
+                            {"fraction_of_peak", r.timing.gflops / peak.fma_gflops},
+                            {"device_timed", r.timing.device_timed},
+                            {"fit_seconds", r.ours.fit.seconds},
+                            {"iterations", r.ours.fit.iterations},
+                            {"factored_bytes", r.ours.factored_bytes()},
                             {"ratio", double(orig) / double(r.ours.factored_bytes())},
                             {"ours", err_json(r.ours.fit.errors)}};
       if (!a.no_subedit)
-        row["subedit"] = {{"samples", r.sub.knot_count()}, {"factored_bytes", r.sub.factored_bytes()},
-                          {"seconds", r.sub.fit.seconds}, {"errors", err_json(r.sub.fit.errors)}};
+        row["subedit"] = {{"samples", r.sub.knot_count()},
+                          {"factored_bytes", r.sub.factored_bytes()},
+                          {"seconds", r.sub.fit.seconds},
+                          {"errors", err_json(r.sub.fit.errors)}};
       j["rows"].push_back(row);
     }
     std::puts(j.dump(2).c_str());
@@ -95,14 +107,15 @@ void run_bench_nmf(const BenchNmfArgs& a) {
   fmt::print("sample: {} {}x{} R={}, {} valid entries ({:.1f} MiB); loss {}; flops: 12 T per entry and iteration\n",
              a.sample, s.width(), s.height(), s.radius(), s.valid_entries(), mib(double(orig)), a.loss);
   if (noise.valid)
-    fmt::print("noise floor (vs {}): L1 {:.4f}/{:.4f}/{:.4f}  L2 {:.4f}\n", a.noise_sample, noise.l1.min,
-               noise.l1.avg, noise.l1.max, noise.l2_global);
+    fmt::print("noise floor (vs {}): L1 {:.4f}/{:.4f}/{:.4f}  L2 {:.4f}\n", a.noise_sample, noise.l1.min, noise.l1.avg,
+               noise.l1.max, noise.l2_global);
   fmt::print("{:>4} {:>9} {:>8} {:>6} {:>8} {:>11} {:>9} {:>6}  {:<22} {:<22}\n", "T", "s/iter", "GFLOP/s", "peak",
              "fit s", "iters RGB", "fact MiB", "ratio", "ours L1 min/avg/max", "SubEdit L1 min/avg/max");
   for (const Row& r : rows) {
     const auto& e = r.ours.fit.errors.l1;
-    const std::string sub = a.no_subedit ? "-" : fmt::format("{:.4f}/{:.4f}/{:.4f}", r.sub.fit.errors.l1.min,
-                                                             r.sub.fit.errors.l1.avg, r.sub.fit.errors.l1.max);
+    const std::string sub = a.no_subedit ? "-"
+                                         : fmt::format("{:.4f}/{:.4f}/{:.4f}", r.sub.fit.errors.l1.min,
+                                                       r.sub.fit.errors.l1.avg, r.sub.fit.errors.l1.max);
     fmt::print("{:>4} {:>9.4f} {:>8.1f} {:>5.0f}% {:>8.1f} {:>11} {:>9.2f} {:>6.1f}  {:<22} {:<22}\n", r.T,
                r.timing.seconds_per_iteration, r.timing.gflops, 100 * r.timing.gflops / peak.fma_gflops,
                r.ours.fit.seconds,
@@ -118,13 +131,18 @@ void add_bench_nmf(CLI::App& bench) {
   auto* cmd = bench.add_subcommand("nmf", "NMF iteration speed, fit time and Table-I errors per term count");
   auto a = std::make_shared<BenchNmfArgs>();
   cmd->add_option("--sample", a->sample, "Sample atlas (.exr)")->required();
-  cmd->add_option("--terms", a->terms, "Term counts, comma separated")->delimiter(',')->capture_default_str()
+  cmd->add_option("--terms", a->terms, "Term counts, comma separated")
+      ->delimiter(',')
+      ->capture_default_str()
       ->check(CLI::Range(1, kMaxTerms));
   cmd->add_option("--noise-sample", a->noise_sample, "Second acquisition of the same material (other seed)");
   cmd->add_option("--iterations", a->iterations, "Iteration cap of each fit")->capture_default_str();
   cmd->add_option("--timing-iterations", a->timing_iterations, "Timed iterations per T (best counts)")
-      ->capture_default_str()->check(CLI::Range(1, 1000));
-  cmd->add_option("--loss", a->loss, "gkl or residual")->capture_default_str()->check(CLI::IsMember({"gkl", "residual"}));
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
+  cmd->add_option("--loss", a->loss, "gkl or residual")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"gkl", "residual"}));
   cmd->add_flag("--no-subedit", a->no_subedit, "Skip the SubEdit fits");
   cmd->add_flag("--quick", a->quick, "Quick (less accurate) peak measurement");
   cmd->add_flag("--json", a->json, "Machine-readable results on stdout");

@@ -67,7 +67,8 @@ void run_eval(const EvalArgs& a) {
   std::printf("sample %s: %dx%d points, R = %d, %zu valid window entries\n", a.sample.c_str(), s.width(), s.height(),
               s.radius(), s.valid_entries());
   print_table(rows, orig, a.per_channel);
-  if (!a.recon.empty()) std::printf("wrote the reconstruction of %s to %s\n", a.models.front().c_str(), a.recon.c_str());
+  if (!a.recon.empty())
+    std::printf("wrote the reconstruction of %s to %s\n", a.models.front().c_str(), a.recon.c_str());
 }
 
 }  // namespace

@@ -75,9 +75,14 @@ void run_fit(const FitArgs& a) {
   if (!a.subedit.empty()) rows.push_back({a.subedit, &sub, sub.fit.errors});
   const std::size_t orig = original_bytes(s);
   if (a.json) {
-    nlohmann::json j = {{"sample", a.sample}, {"loss", a.loss}, {"sparsity", o.sparsity}, {"seed", o.seed},
-                        {"seconds", ours.fit.seconds}, {"iterations", ours.fit.iterations},
-                        {"objective", ours.fit.objective}, {"warnings", warnings}};
+    nlohmann::json j = {{"sample", a.sample},
+                        {"loss", a.loss},
+                        {"sparsity", o.sparsity},
+                        {"seed", o.seed},
+                        {"seconds", ours.fit.seconds},
+                        {"iterations", ours.fit.iterations},
+                        {"objective", ours.fit.objective},
+                        {"warnings", warnings}};
     for (const auto& r : rows) j["models"].push_back(model_json(r, orig, false));
     if (!a.subedit.empty()) j["subedit_seconds"] = sub.fit.seconds;
     std::puts(j.dump(2).c_str());
@@ -101,19 +106,25 @@ void add_fit_command(CLI::App& app) {
   cmd->add_option("-o,--output", a->output, "Model file to write (.exr)")->required();
   cmd->add_option("-t,--terms", a->fit.terms, "NMF terms T")->required()->check(CLI::Range(1, kMaxTerms));
   cmd->add_option("--iterations", a->fit.max_iterations, "Iteration cap per channel")
-      ->capture_default_str()->check(CLI::Range(1, 1000000));
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000000));
   cmd->add_option("--tolerance", a->fit.tolerance, "Stop at this relative objective change per iteration")
-      ->capture_default_str()->check(CLI::NonNegativeNumber);
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--sparsity", a->fit.sparsity, "c_sparse, subtracted from the residual P/G (paper: 0.01-0.2)")
-      ->capture_default_str()->check(CLI::Range(0.0, 0.99));
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.99));
   cmd->add_option("--loss", a->loss, "gkl (G-weighted KL, default) or residual (the paper's rule)")
-      ->capture_default_str()->check(CLI::IsMember({"gkl", "residual"}));
+      ->capture_default_str()
+      ->check(CLI::IsMember({"gkl", "residual"}));
   cmd->add_option("--seed", a->fit.seed, "Seed of the initial factors")->capture_default_str();
   cmd->add_option("--overrelaxation", a->fit.overrelaxation,
                   "Step exponent omega of the multiplicative updates (1 = plain MU; D is checked)")
-      ->capture_default_str()->check(CLI::Range(1.0, 2.0));
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 2.0));
   cmd->add_option("--knots", a->fit.knots, "Radial knots of the isotropic term")
-      ->capture_default_str()->check(CLI::Range(2, 256));
+      ->capture_default_str()
+      ->check(CLI::Range(2, 256));
   cmd->add_option("--subedit", a->subedit, "Also fit the SubEdit baseline and write it here (.exr)");
   cmd->add_option("--subedit-samples", a->subedit_samples,
                   "Radial samples of SubEdit (default: knots + 2 T, the storage of our model)")

@@ -6,11 +6,17 @@
 
 namespace lucent::cli {
 
-double mib(double bytes) { return bytes / (1024.0 * 1024.0); }
+double mib(double bytes) {
+  return bytes / (1024.0 * 1024.0);
+}
 
 namespace {
-nlohmann::json stats(const ErrorStats& e) { return {{"min", e.min}, {"avg", e.avg}, {"max", e.max}}; }
-std::string triple(const ErrorStats& e) { return fmt::format("{:.4f}/{:.4f}/{:.4f}", e.min, e.avg, e.max); }
+nlohmann::json stats(const ErrorStats& e) {
+  return {{"min", e.min}, {"avg", e.avg}, {"max", e.max}};
+}
+std::string triple(const ErrorStats& e) {
+  return fmt::format("{:.4f}/{:.4f}/{:.4f}", e.min, e.avg, e.max);
+}
 }  // namespace
 
 nlohmann::json model_json(const ModelRow& row, std::size_t original_bytes, bool per_channel) {

@@ -2,9 +2,8 @@
 // (resolution, terms, original and factored size, min/avg/max L1 and L2 relative errors) for
 // people, and the same facts as JSON for scripts.
 #pragma once
-#include <nlohmann/json.hpp>
-
 #include <cstddef>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -13,7 +12,7 @@
 namespace lucent::cli {
 
 struct ModelRow {
-  std::string name;        ///< file name or label
+  std::string name;  ///< file name or label
   const Model* model = nullptr;
   ModelErrors errors;
 };
