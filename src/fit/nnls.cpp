@@ -24,13 +24,27 @@ Eigen::VectorXd solve_passive(const Eigen::MatrixXd& M, const Eigen::VectorXd& b
 }
 }  // namespace
 
-Eigen::VectorXd nnls_normal(const Eigen::MatrixXd& M, const Eigen::VectorXd& b) {
+Eigen::VectorXd nnls_normal(const Eigen::MatrixXd& M, const Eigen::VectorXd& b, const Eigen::VectorXd* start) {
   const int n = static_cast<int>(b.size());
   Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
   const double scale = std::max(M.diagonal().cwiseAbs().maxCoeff(), 1e-300);
   const double ridge = 1e-12 * scale;
   const double tol = 1e-12 * std::max(b.cwiseAbs().maxCoeff(), 1e-300);
   std::vector<char> passive(n, 0);
+  if (start && start->size() == n) {
+    // Warm start: the unconstrained solution on the previous support, if it is feasible.
+    std::vector<int> idx;
+    for (int i = 0; i < n; ++i)
+      if ((*start)(i) > 0) idx.push_back(i);
+    if (!idx.empty()) {
+      const Eigen::VectorXd z = solve_passive(M, b, idx, ridge);
+      if ((z.array() > 0).all())
+        for (std::size_t a = 0; a < idx.size(); ++a) {
+          x(idx[a]) = z(Eigen::Index(a));
+          passive[idx[a]] = 1;
+        }
+    }
+  }
   for (int outer = 0; outer < 3 * n + 3; ++outer) {
     const Eigen::VectorXd g = b - M * x;  // negative gradient
     int j = -1;

@@ -51,7 +51,9 @@ double sweep(const fit::NmfLayout& lay, const std::vector<float>& P, const std::
         b(h.s) += a0 * p;
         b(h.s + 1) += a1 * p;
       }
-      const Eigen::VectorXd v = fit::nnls_normal(M, b);
+      Eigen::VectorXd prev(S);
+      for (int s = 0; s < S; ++s) prev(s) = ui[s];
+      const Eigen::VectorXd v = fit::nnls_normal(M, b, &prev);
       for (int s = 0; s < S; ++s) ui[s] = static_cast<float>(v(s));
     }
   return sse;
