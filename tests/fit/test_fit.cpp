@@ -1,8 +1,11 @@
 // The fitting pipeline on small analytic samples: knots, the isotropic NNLS, SubEdit on a product
 // form, our fit on homogeneous and crack-blocked samples, and the physics of the reconstruction
 // (reciprocity, non-negativity) and the Table-I error definitions.
+#include <array>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdio>
+#include <string>
 #include <vector>
 
 #include "fit/nmf_layout.hpp"
@@ -189,4 +192,32 @@ TEST_CASE("fit: bad options and empty samples are refused", "[fit]") {
   const Sample zero(6, 5, 2, 1.0);
   CHECK_THROWS_AS(fit_model(test::context(), zero, o), InputError);
   CHECK_THROWS_AS(fit_subedit(zero), InputError);
+}
+
+TEST_CASE("fit: the over-relaxed fit reports a non-increasing objective per channel", "[fit]") {
+  // The driver accepts an over-relaxed step only when D fell (else it restores and uses omega = 1),
+  // so the objectives it reports through the progress callback never rise within a channel.
+  const Sample s = test::blocked_sample(14, 10, 3, 6);
+  for (double omega : {1.0, 1.8, 2.0}) {
+    FitOptions o;
+    o.terms = 4;
+    o.max_iterations = 60;
+    o.tolerance = 0;
+    o.overrelaxation = omega;
+    o.compute_errors = false;
+    std::array<std::vector<double>, kChannels> seen;
+    const Model m = fit_model(test::context(), s, o, [&](double, const std::string& status) {
+      char ch = 0;
+      int it = 0;
+      double d = 0;
+      if (std::sscanf(status.c_str(), "%c it %d obj %lf", &ch, &it, &d) == 3)
+        seen[ch == 'R' ? 0 : ch == 'G' ? 1 : 2].push_back(d);
+    });
+    for (int c = 0; c < kChannels; ++c) {
+      INFO("omega " << omega << " channel " << c);
+      REQUIRE(seen[c].size() >= 10);
+      for (std::size_t n = 1; n < seen[c].size(); ++n) CHECK(seen[c][n] <= seen[c][n - 1] * (1 + 1e-6));
+      CHECK(m.fit.objective[c] <= seen[c].front());
+    }
+  }
 }
