@@ -79,6 +79,13 @@ ModelErrors evaluate(const Sample& sample, const Model& model);
 /// e.g. two acquisitions of one material with different seeds give the noise floor.
 ModelErrors evaluate(const Sample& sample, const Sample& other);
 
+/// Estimated relative L2 error of a model against the noise-free response, from two independent
+/// acquisitions of equal photon count: `l2_independent` = ||d2 - m|| / ||d2|| (the model fitted to
+/// d1, evaluated on d2) and `l2_noise_floor` = ||d2 - d1|| / ||d2||. With independent zero-mean
+/// noise, E||d2 - m||^2 = ||t - m||^2 + E||n||^2 and E||d2 - d1||^2 = 2 E||n||^2, so
+/// ||t - m|| / ||t|| = sqrt((a^2 - n^2/2) / (1 - n^2/2)) (0 when the model is within the noise).
+double noise_free_l2(double l2_independent, double l2_noise_floor);
+
 /// Timing of the NMF iteration (one channel: H update + F update, objective off) on `ctx`'s device.
 struct NmfBenchmark {
   int terms = 0;

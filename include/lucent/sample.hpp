@@ -30,7 +30,8 @@ struct AcquisitionInfo {
   std::uint64_t photons = 0;     ///< photons per entry point
   std::uint64_t seed = 0;
   double thickness_mm = 0;
-  /// Fractions of the incident power, averaged over points and channels.
+  /// Fractions of the power that enters the sample (specular reflection at entry excluded),
+  /// averaged over points and channels.
   double reflectance_in_window = 0;
   double reflectance_out_window = 0;
   double transmission = 0;

@@ -149,6 +149,12 @@ ModelErrors evaluate(const Sample& sample, const Sample& other) {
                      [&](int c) { return [&other, c](int i, int k, int) { return double(other.at(c, i, k)); }; });
 }
 
+double noise_free_l2(double l2_independent, double l2_noise_floor) {
+  const double noise2 = 0.5 * l2_noise_floor * l2_noise_floor;
+  if (!(noise2 < 1.0)) return std::numeric_limits<double>::quiet_NaN();  // noise as large as the signal
+  return std::sqrt(std::max(0.0, l2_independent * l2_independent - noise2) / (1.0 - noise2));
+}
+
 Sample reconstruct(const Model& model) {
   Sample s(model.width(), model.height(), model.radius(), model.pitch_mm());
   s.info.material = "reconstruction";

@@ -1,11 +1,14 @@
 // `lucent fit`, `lucent eval` and `lucent bench nmf` end to end on tiny atlases: outputs, JSON,
 // and the bad-input paths (exit code, message naming the file, no half-written output).
 #include <catch2/catch.hpp>
+#include <cmath>
+#include <random>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "fit_support.hpp"
+#include "lucent/fit.hpp"
 #include "lucent/io.hpp"
 #include "lucent/model_io.hpp"
 #include "support.hpp"
@@ -49,6 +52,22 @@ TEST_CASE("fit: CLI fit and eval on a tiny atlas", "[fit][cli]") {
   const auto table = test::run_cli("eval " + q(sample) + " " + q(ours));
   CHECK(table.code == 0);
   CHECK(table.out.find("L1 min/avg/max") != std::string::npos);
+
+  // Against an independent acquisition (here the sample itself: zero noise floor, so the
+  // noise-free estimate equals the plain L2 error); a mismatched one fails before any output.
+  const auto ind = test::run_cli("eval " + q(sample) + " " + q(ours) + " --json --independent " + q(sample));
+  INFO(ind.err);
+  REQUIRE(ind.code == 0);
+  const auto ij = nlohmann::json::parse(ind.out)["independent"];
+  CHECK(ij["noise_floor"]["l2_global"].get<double>() == 0.0);
+  CHECK(ij["models"][0]["l2_noise_free_estimate"].get<double>() ==
+        Approx(e["models"][0]["l2_global"].get<double>()));
+  const std::string other = dir.file("other.exr"), recon2 = dir.file("recon2.exr");
+  write_atlas(other, test::blocked_sample(9, 8, 2, 4));
+  const auto bad = test::run_cli("eval " + q(sample) + " " + q(ours) + " --independent " + q(other) + " --recon " + q(recon2));
+  CHECK(bad.code != 0);
+  CHECK(bad.err.find("other.exr") != std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(recon2));
 }
 
 TEST_CASE("fit: CLI refuses bad input without writing anything", "[fit][cli]") {
@@ -108,4 +127,27 @@ TEST_CASE("fit: CLI bench nmf reports timing, errors and the noise floor", "[fit
   CHECK(j["rows"][0]["fraction_of_peak"].get<double>() > 0);
   CHECK(j["rows"][0].contains("subedit"));
   CHECK(j["noise_floor"]["l1"]["avg"].get<double>() == Approx(0.01).epsilon(1e-3));
+}
+
+TEST_CASE("fit: noise_free_l2 removes independent noise from the error against a second acquisition") {
+  // Truth t, two noisy acquisitions d1, d2 = t + independent noise, a model m = 1.1 t (10% bias).
+  lucent::Sample t(24, 24, 4, 0.25);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.3);
+  for (int c = 0; c < lucent::kChannels; ++c)
+    for (int i = 0; i < t.points(); ++i)
+      for (int k = 0; k < t.window_size(); ++k)
+        if (t.valid(i, k)) t.at(c, i, k) = static_cast<float>(1.0 + 0.5 * std::sin(0.1 * i + k));
+  lucent::Sample d1 = t, d2 = t, m = t;
+  for (std::size_t n = 0; n < t.data().size(); ++n) {
+    if (t.data()[n] == 0.0f) continue;
+    d1.data()[n] += static_cast<float>(noise(rng));
+    d2.data()[n] += static_cast<float>(noise(rng));
+    m.data()[n] *= 1.1f;
+  }
+  const double a = lucent::evaluate(d2, m).l2_global, floor = lucent::evaluate(d2, d1).l2_global;
+  CHECK(a > 0.2);  // the raw error is dominated by the noise...
+  CHECK(lucent::noise_free_l2(a, floor) == Approx(0.1).margin(0.01));  // ...the estimate is not
+  CHECK(lucent::noise_free_l2(0.1, 0.2) == 0.0);                         // within the noise
+  CHECK(std::isnan(lucent::noise_free_l2(1.0, 2.0)));                    // noise as large as the signal
 }

@@ -1,6 +1,7 @@
 // `lucent eval sample.exr model.exr [more models] [--json] [--recon recon.exr] [--per-channel]`:
 // the Table-I comparison (DESIGN §1.3) of any number of models (ours, SubEdit) against the
-// measured sample; --recon writes the first model's reconstruction R^_d as a sample atlas.
+// measured sample; --recon writes the first model's reconstruction R^_d as a sample atlas;
+// --independent compares against a second acquisition to see past Monte Carlo noise.
 #include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -19,7 +20,7 @@ namespace lucent::cli {
 namespace {
 
 struct EvalArgs {
-  std::string sample, recon;
+  std::string sample, recon, independent;
   std::vector<std::string> models;
   bool json = false, per_channel = false;
 };
@@ -35,6 +36,36 @@ void check_match(const Sample& s, const Model& m, const std::string& sample_path
                          std::to_string(s.radius()));
 }
 
+void check_same_geometry(const Sample& s, const Sample& t, const std::string& s_path, const std::string& t_path) {
+  if (s.width() != t.width() || s.height() != t.height() || s.radius() != t.radius())
+    throw InputError(t_path, "",
+                     "is " + std::to_string(t.width()) + "x" + std::to_string(t.height()) + " points, R = " +
+                         std::to_string(t.radius()) + ", but " + s_path + " is " + std::to_string(s.width()) + "x" +
+                         std::to_string(s.height()) + ", R = " + std::to_string(s.radius()));
+}
+
+/// Errors against an independent acquisition d2 of the same material: a model fitted to d1 cannot
+/// have learnt d2's noise, so with the noise floor ||d2 - d1|| the noise-free error is estimable.
+nlohmann::json independent_report(const EvalArgs& a, const Sample& s, const Sample& s2, const std::vector<Model>& models,
+                                  bool print) {
+  const ModelErrors floor = evaluate(s2, s);
+  nlohmann::json j = {{"sample", a.independent},
+                      {"noise_floor", {{"l1_avg", floor.l1.avg}, {"l2_global", floor.l2_global}}}};
+  if (print) {
+    std::printf("\nagainst the independent acquisition %s (noise floor: L1 avg %.4f, L2 all %.4f)\n",
+                a.independent.c_str(), floor.l1.avg, floor.l2_global);
+    std::printf("%-28s %10s %10s %22s\n", "model", "L1 avg", "L2 all", "L2 noise-free (est.)");
+  }
+  for (std::size_t n = 0; n < models.size(); ++n) {
+    const ModelErrors e = evaluate(s2, models[n]);
+    const double clean = noise_free_l2(e.l2_global, floor.l2_global);
+    j["models"].push_back({{"file", a.models[n]}, {"l1_avg", e.l1.avg}, {"l2_global", e.l2_global},
+                           {"l2_noise_free_estimate", clean}});
+    if (print) std::printf("%-28s %10.4f %10.4f %22.4f\n", a.models[n].c_str(), e.l1.avg, e.l2_global, clean);
+  }
+  return j;
+}
+
 void run_eval(const EvalArgs& a) {
   std::vector<std::string> warnings;
   const Sample s = read_atlas(a.sample, &warnings);
@@ -46,12 +77,22 @@ void run_eval(const EvalArgs& a) {
     models.push_back(read_model(path));
     check_match(s, models.back(), a.sample, path);
   }
+  Sample s2;  // read and checked before anything is written
+  if (!a.independent.empty()) {
+    std::vector<std::string> w2;
+    s2 = read_atlas(a.independent, &w2);
+    for (const auto& w : w2) std::fprintf(stderr, "lucent: warning: %s\n", w.c_str());
+    check_same_geometry(s, s2, a.sample, a.independent);
+    check_fittable(s2, a.independent);
+  }
   std::vector<ModelRow> rows;
   for (std::size_t n = 0; n < models.size(); ++n) rows.push_back({a.models[n], &models[n], evaluate(s, models[n])});
   if (!a.recon.empty()) write_atlas(a.recon, reconstruct(models.front()));
 
   const std::size_t orig = original_bytes(s);
   if (a.json) {
+    nlohmann::json indep;
+    if (!a.independent.empty()) indep = independent_report(a, s, s2, models, false);
     nlohmann::json j = {{"sample", a.sample},
                         {"width", s.width()},
                         {"height", s.height()},
@@ -61,12 +102,14 @@ void run_eval(const EvalArgs& a) {
                         {"warnings", warnings}};
     for (const auto& r : rows) j["models"].push_back(model_json(r, orig, a.per_channel));
     if (!a.recon.empty()) j["recon"] = a.recon;
+    if (!indep.is_null()) j["independent"] = indep;
     std::puts(j.dump(2).c_str());
     return;
   }
   std::printf("sample %s: %dx%d points, R = %d, %zu valid window entries\n", a.sample.c_str(), s.width(), s.height(),
               s.radius(), s.valid_entries());
   print_table(rows, orig, a.per_channel);
+  if (!a.independent.empty()) independent_report(a, s, s2, models, true);
   if (!a.recon.empty())
     std::printf("wrote the reconstruction of %s to %s\n", a.models.front().c_str(), a.recon.c_str());
 }
@@ -80,6 +123,9 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("models", a->models, "Model files (.exr), ours or SubEdit")->required();
   cmd->add_option("--recon", a->recon, "Write the first model's reconstruction as a sample atlas");
   cmd->add_flag("--json", a->json, "Machine-readable results on stdout");
+  cmd->add_option("--independent", a->independent,
+                  "Second acquisition of the same material (other seed, same photons): errors against it, "
+                  "the noise floor, and the estimated noise-free L2 error");
   cmd->add_flag("--per-channel", a->per_channel, "Errors per channel too");
   cmd->callback([a] { run_eval(*a); });
 }
