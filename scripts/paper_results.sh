@@ -27,3 +27,13 @@ run jade 260 1024 20 100
 "$lucent" fit stone-s1.exr --terms 16 -o stone-model.exr --subedit stone-sub.exr -q
 "$lucent" fit stone-s1.exr --terms 16 --loss residual -o stone-model-residual.exr -q
 "$lucent" eval stone-s1.exr stone-model.exr stone-sub.exr stone-model-residual.exr --independent stone-s2.exr
+
+# Term counts at equal storage on smaller samples (anisotropic and homogeneous).
+for m in marble chessboard homogeneous; do
+  for seed in 1 2; do
+    [ -f "${m}64-s$seed.exr" ] || "$lucent" acquire --material "$m" --size 64 --radius 17 --photons 4096 \
+      --seed "$seed" --quiet --json -o "${m}64-s$seed.exr" > "${m}64-s$seed.json"
+  done
+  "$lucent" bench nmf --sample "${m}64-s1.exr" --noise-sample "${m}64-s2.exr" --terms 10,16,20 \
+    --iterations 150 --json -q > "${m}64-nmf.json"
+done
