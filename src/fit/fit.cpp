@@ -141,9 +141,7 @@ Model fit_model(const Context& ctx, const Sample& sample, const FitOptions& o, c
   m.fit.seed = o.seed;
   m.fit.max_iterations = o.max_iterations;
   m.fit.tolerance = o.tolerance;
-  m.fit.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (o.compute_errors) m.fit.errors = evaluate(sample, m);
-  if (progress) progress(1.0, "done");
+  fit::finish_fit(m, sample, start, o.compute_errors, progress);
   return m;
 }
 

@@ -91,4 +91,11 @@ void clean_knots(std::vector<float>& iso, int S) {
   }
 }
 
+void finish_fit(Model& m, const Sample& sample, std::chrono::steady_clock::time_point start, bool compute_errors,
+                const ProgressFn& progress) {
+  m.fit.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (compute_errors) m.fit.errors = evaluate(sample, m);
+  if (progress) progress(1.0, "done");
+}
+
 }  // namespace lucent::fit

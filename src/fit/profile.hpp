@@ -2,6 +2,7 @@
 // profiles P_x(d) = R_s(x, x+d), the isotropic term by NNLS on radial knots, and the NMF target
 // and weights built from them. Everything is per channel, in the NmfLayout entry planes.
 #pragma once
+#include <chrono>
 #include <vector>
 
 #include "fit/nmf_layout.hpp"
@@ -37,5 +38,10 @@ std::vector<float> isotropic_entries(const NmfLayout& lay, const std::vector<flo
 /// energy, and dividing P by it (the residual Q = P / G) would only amplify noise.
 constexpr double kKnotFloor = 1e-9;
 void clean_knots(std::vector<float>& iso, int S);
+
+/// The common end of fit_model() and fit_subedit(): wall time since `start`, Table-I errors
+/// against the fitted sample (when asked), and the final progress call.
+void finish_fit(Model& m, const Sample& sample, std::chrono::steady_clock::time_point start, bool compute_errors,
+                const ProgressFn& progress);
 
 }  // namespace lucent::fit

@@ -99,9 +99,7 @@ Model fit_subedit(const Sample& sample, const SubEditOptions& o, const ProgressF
   m.fit.loss = "subedit-anls";
   m.fit.max_iterations = o.sweeps;
   m.fit.tolerance = o.tolerance;
-  m.fit.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (o.compute_errors) m.fit.errors = evaluate(sample, m);
-  if (progress) progress(1.0, "done");
+  fit::finish_fit(m, sample, start, o.compute_errors, progress);
   return m;
 }
 
