@@ -1,0 +1,170 @@
+// R^_d lookups for pass 2 (see material.hpp): the double CPU evaluation (reference of the
+// kernel's material functions in kernels/integrate.cl) and the packing of the device tables.
+#include "render/material.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "lucent/error.hpp"
+
+namespace lucent {
+
+MaterialGeometry RenderMaterial::geometry() const {
+  if (sample) return MaterialGeometry::of(*sample);
+  if (model) return MaterialGeometry::of(*model);
+  return {};
+}
+
+std::string RenderMaterial::kind() const {
+  if (sample) return "measured";
+  if (model) return model->kind() == ModelKind::SubEdit ? "subedit" : "ours";
+  return "none";
+}
+
+}  // namespace lucent
+
+namespace lucent::render {
+
+MaterialGeometry checked_geometry(const RenderMaterial& m) {
+  if ((m.sample == nullptr) == (m.model == nullptr))
+    throw InputError("", "material", "a render material needs exactly one of a sample or a model");
+  const MaterialGeometry g = m.geometry();
+  if (g.width <= 0 || g.height <= 0 || !(g.pitch_mm > 0)) throw InputError("", "material", "the material is empty");
+  return g;
+}
+
+MaterialEval::MaterialEval(const RenderMaterial& m) : model_(m.model), sample_(m.sample) {
+  const MaterialGeometry g = checked_geometry(m);
+  W_ = g.width, H_ = g.height, R_ = g.radius;
+  double smax = 1;
+  if (model_) {
+    kind_ = model_->kind() == ModelKind::SubEdit ? MaterialKind::SubEdit : MaterialKind::Ours;
+    for (int c = 0; c < kChannels; ++c)
+      for (float s : model_->edits.range_scale[c]) smax = std::max(smax, double(s));
+  } else {
+    kind_ = MaterialKind::Measured;
+  }
+  support_px_ = R_ * std::sqrt(2.0) * smax;
+}
+
+double MaterialEval::reflect(double q, int n) const {
+  if (n == 1) return 0;
+  const double period = 2.0 * (n - 1);
+  q = std::fmod(std::fabs(q), period);
+  return q > n - 1 ? period - q : q;
+}
+
+double MaterialEval::profile(int c, int m, double dx, double dy) const {
+  const Model& md = *model_;
+  const double a = md.edits.albedo(c, m), s = md.edits.range(c, m);
+  const double ex = dx / s, ey = dy / s;  // P'_x(d) = a / s^2 P_x(d / s)  (DESIGN §1.4)
+  if (std::fabs(ex) > R_ + 1e-9 || std::fabs(ey) > R_ + 1e-9) return 0;
+  const double g = md.radial(c, m, std::sqrt(ex * ex + ey * ey));
+  if (kind_ == MaterialKind::SubEdit || md.terms() == 0) return a / (s * s) * g;
+  const Factors& fac = md.factors(c);
+  const double qx = reflect(m % W_ + ex, W_), qy = reflect(double(m / W_) + ey, H_);
+  const int x0 = int(std::floor(qx)), y0 = int(std::floor(qy));
+  const double tx = qx - x0, ty = qy - y0;
+  double fh = 0;
+  for (int b = 0; b < 2; ++b)
+    for (int a2 = 0; a2 < 2; ++a2) {
+      const double w = (a2 ? tx : 1 - tx) * (b ? ty : 1 - ty);
+      if (w == 0) continue;
+      const int j = std::min(y0 + b, H_ - 1) * W_ + std::min(x0 + a2, W_ - 1);
+      fh += w * fac.fh(m, j);  // f_x . h_{x + d}, h bilinear (eq. 3)
+    }
+  return a / (s * s) * g * fh;
+}
+
+double MaterialEval::measured(int c, int m, double dx, double dy) const {
+  if (std::fabs(dx) > R_ + 1e-9 || std::fabs(dy) > R_ + 1e-9) return 0;
+  const int x = m % W_, y = m / W_;
+  const double ex = reflect(x + dx, W_) - x, ey = reflect(y + dy, H_) - y;
+  const int x0 = int(std::floor(ex)), y0 = int(std::floor(ey));
+  const double tx = ex - x0, ty = ey - y0;
+  const Window win = sample_->window();
+  double v = 0;
+  for (int b = 0; b < 2; ++b)
+    for (int a = 0; a < 2; ++a) {
+      const double w = (a ? tx : 1 - tx) * (b ? ty : 1 - ty);
+      if (w == 0) continue;
+      const int ox = std::clamp(x0 + a, std::max(-R_, -x), std::min(R_, W_ - 1 - x));
+      const int oy = std::clamp(y0 + b, std::max(-R_, -y), std::min(R_, H_ - 1 - y));
+      v += w * sample_->at(c, m, win.index(ox, oy));
+    }
+  return v;
+}
+
+std::array<double, 3> MaterialEval::pair(int mi, double dix, double diy, int mo, double dox, double doy) const {
+  std::array<double, 3> r{};
+  for (int c = 0; c < kChannels; ++c) {
+    if (kind_ == MaterialKind::Measured) {
+      r[c] = 0.5 * (measured(c, mi, dix, diy) + measured(c, mo, dox, doy));
+    } else {
+      const double pi = profile(c, mi, dix, diy), po = profile(c, mo, dox, doy);
+      r[c] = std::sqrt(std::max(0.0, pi) * std::max(0.0, po));  // eq. 3
+    }
+  }
+  return r;
+}
+
+std::size_t MaterialTables::bytes() const {
+  return sizeof(float) * (knots.size() + iso.size() + F.size() + Ht.size() + edits.size() + window.size());
+}
+
+MaterialTables pack_material(const RenderMaterial& mat) {
+  const MaterialGeometry g = checked_geometry(mat);
+  MaterialTables t;
+  const int N = g.width * g.height;
+  int S = 2, TP = 4;
+  bool edited = false;
+  if (mat.sample) {
+    t.kind = MaterialKind::Measured;
+    const Sample& s = *mat.sample;
+    const int K = s.window_size();
+    t.window.assign(std::size_t(N) * K * 4, 0.0f);
+    for (int c = 0; c < kChannels; ++c)
+      for (int i = 0; i < N; ++i)
+        for (int k = 0; k < K; ++k) t.window[(std::size_t(i) * K + k) * 4 + c] = s.at(c, i, k);
+    t.knots = {0.0f, 1.0f};
+  } else {
+    const Model& md = *mat.model;
+    t.kind = md.kind() == ModelKind::SubEdit ? MaterialKind::SubEdit : MaterialKind::Ours;
+    S = md.knot_count();
+    t.knots = md.knots().radii();
+    t.iso = md.iso_values();
+    if (t.kind == MaterialKind::SubEdit)
+      for (auto& v : t.iso) v = std::sqrt(std::max(0.0f, v));  // SubEdit interpolates sqrt P (model.hpp)
+    const int T = t.kind == MaterialKind::Ours ? md.terms() : 0;
+    TP = std::max(4, (T + 3) / 4 * 4);
+    if (T > 0) {
+      t.F.assign(std::size_t(kChannels) * N * TP, 0.0f);
+      t.Ht.assign(std::size_t(kChannels) * N * TP, 0.0f);
+      for (int c = 0; c < kChannels; ++c) {
+        const Factors& f = md.factors(c);
+        for (int i = 0; i < N; ++i)
+          for (int k = 0; k < T; ++k) {
+            t.F[(std::size_t(c) * N + i) * TP + k] = f.f(i, k);
+            t.Ht[(std::size_t(c) * N + i) * TP + k] = f.h(k, i);
+          }
+      }
+    }
+    edited = !md.edits.identity();
+    if (edited) {
+      t.edits.assign(std::size_t(N) * 8, 0.0f);
+      for (int i = 0; i < N; ++i)
+        for (int c = 0; c < kChannels; ++c) {
+          t.edits[std::size_t(i) * 8 + c] = md.edits.albedo(c, i);
+          t.edits[std::size_t(i) * 8 + 4 + c] = 1.0f / md.edits.range(c, i);
+        }
+    }
+    if (T == 0) TP = 0;
+  }
+  t.defines = "-DKIND=" + std::to_string(int(t.kind)) + " -DW=" + std::to_string(g.width) +
+              " -DH=" + std::to_string(g.height) + " -DR=" + std::to_string(g.radius) + " -DS=" + std::to_string(S) +
+              " -DTP=" + std::to_string(TP) + " -DEDITED=" + std::to_string(edited ? 1 : 0);
+  return t;
+}
+
+}  // namespace lucent::render

@@ -1,0 +1,60 @@
+// The material side of pass 2: R^_d between two surface points from their material points and
+// their sample-plane offsets, for the three representations the renderer compares (paper Fig. 1):
+//   ours     R^ = sqrt(P^_xi(d_i) P^_xo(d_o)),  P^_x(d) = a_x / s_x^2 G_x(|d| / s_x) (f_x . h_{x + d / s_x})
+//   SubEdit  R^ = sqrt(P_xi(r) P_xo(r))  (edit maps as above, no F H)
+//   measured R  = (R_d(x_i, x_i + d_i) + R_d(x_o, x_o + d_o)) / 2, the symmetrised data (DESIGN §1.2)
+// with d_i, d_o the offsets to the other point in each point's own sample plane (eq. 3; on a
+// plane d_o = -d_i). Lookups past the sample edge reflect back into it (the data ends there).
+// MaterialEval is the double-precision CPU reference; MaterialTables is what integrate.cl reads.
+#pragma once
+#include <array>
+#include <string>
+#include <vector>
+
+#include "lucent/render.hpp"
+
+namespace lucent::render {
+
+enum class MaterialKind { Ours = 0, SubEdit = 1, Measured = 2 };
+
+class MaterialEval {
+ public:
+  explicit MaterialEval(const RenderMaterial& m);
+  MaterialKind kind() const { return kind_; }
+  /// R^_d (1/mm^2, per channel) between material points mi, mo with offsets (pixels) di, do_.
+  std::array<double, 3> pair(int mi, double dix, double diy, int mo, double dox, double doy) const;
+  /// P^_x(d) of channel c at material point m (ours / SubEdit only), continuous offset d in pixels.
+  double profile(int c, int m, double dx, double dy) const;
+  /// Tabulated R_d(x_m, x_m + d) of channel c (measured only), bilinear in d.
+  double measured(int c, int m, double dx, double dy) const;
+  /// Largest |d| (pixels) with a non-zero R^_d: R sqrt(2) times the largest range scale.
+  double support_pixels() const { return support_px_; }
+
+ private:
+  double reflect(double q, int n) const;
+  const Model* model_ = nullptr;
+  const Sample* sample_ = nullptr;
+  MaterialKind kind_ = MaterialKind::Ours;
+  int W_ = 0, H_ = 0, R_ = 0;
+  double support_px_ = 0;
+};
+
+/// Device tables of one material and the -D defines of its integrate.cl build.
+struct MaterialTables {
+  MaterialKind kind = MaterialKind::Ours;
+  std::string defines;       ///< KIND, W, H, R, S, TP, EDITED
+  std::vector<float> knots;  ///< S radii (pixels)
+  std::vector<float> iso;    ///< [c][m][S]: knot values (SubEdit: their square roots)
+  std::vector<float> F;      ///< [c][m][TP], T padded with zeros to TP (a multiple of 4)
+  std::vector<float> Ht;     ///< [c][m][TP]: H transposed, so a bilinear tap reads TP contiguous floats
+  std::vector<float> edits;  ///< [m][8]: albedo scale R G B, 1/range scale R G B, 0, 0 (EDITED only)
+  std::vector<float> window; ///< measured: [m][k][4] R_d RGB + 0
+  std::size_t bytes() const;
+};
+
+MaterialTables pack_material(const RenderMaterial& m);
+
+/// Validates a material (exactly one of sample / model) and returns its geometry.
+MaterialGeometry checked_geometry(const RenderMaterial& m);
+
+}  // namespace lucent::render

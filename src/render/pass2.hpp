@@ -1,0 +1,47 @@
+// Shared pieces of pass 2: per-frame source strengths (area x transmitted irradiance per vertex and
+// their sums per octree node, with the node positions), the sample-plane offset of a 3-D surface
+// offset, and the double-precision CPU references of integrate.cl (the same octree walk, and every
+// pair for the brute force).
+#pragma once
+#include <array>
+#include <vector>
+
+#include "lucent/render.hpp"
+#include "render/material.hpp"
+#include "render/octree.hpp"
+#include "render/surface.hpp"
+
+namespace lucent::render {
+
+using Rgbd = std::array<double, 3>;
+
+struct Sources {
+  std::vector<Rgbd> vertex;  ///< A_j E_j per sorted vertex
+  std::vector<Rgbd> node;    ///< sum of A_j E_j over each node's vertices
+  std::vector<Vec3> pos;     ///< per node: irradiance-weighted position (or the area centroid)
+};
+
+/// Sources of one frame. Node sums come from prefix sums in double over the sorted vertices.
+/// Irradiance-weighted positions weight by the luminance of A E; a node without light keeps its
+/// area centroid (as do all nodes when irradiance_weighted is false).
+Sources make_sources(const Surface& s, const Octree& t, const std::vector<Rgbf>& irradiance, bool irradiance_weighted);
+
+/// A 3-D offset in a point's sample plane, in pixels: the direction of its projection onto the
+/// frame (t, b), the length of the 3-D distance; along the normal it points to sample +x.
+void plane_offset(Vec3 t, Vec3 b, Vec3 delta, double inv_pitch, double* dx, double* dy);
+
+/// R^_d from a source at `pos` with vertex `rep`'s material point and frame, to vertex `o`.
+Rgbd pair_weight(const Surface& s, const MaterialEval& m, std::uint32_t rep, Vec3 pos, std::uint32_t o);
+
+/// Support radius (mm) of a material on this surface.
+double support_mm(const Surface& s, const MaterialEval& m);
+
+/// The octree walk of integrate.cl in double: exitance per vertex (vertex order of the surface);
+/// *evaluations gets the number of R^_d evaluations. epsilon = 0 is every pair in support.
+std::vector<Rgbd> reference_walk(const Surface& s, const Octree& t, const MaterialEval& m, const Sources& src,
+                                 double epsilon, std::size_t* evaluations = nullptr);
+
+/// Every vertex pair within the support, without the octree (the walk's own reference).
+std::vector<Rgbd> reference_all_pairs(const Surface& s, const MaterialEval& m, const std::vector<Rgbf>& irradiance);
+
+}  // namespace lucent::render

@@ -1,0 +1,38 @@
+// Renderer's private state: the surface, the BVH and its device copy (pass 1), the octree and
+// the sorted vertex arrays on the device (pass 2), built lazily and kept between calls.
+#pragma once
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "cl/runtime.hpp"
+#include "lucent/render.hpp"
+#include "render/bvh.hpp"
+#include "render/octree.hpp"
+#include "render/surface.hpp"
+
+namespace lucent {
+
+struct Renderer::Impl {
+  Context ctx;
+  render::Surface surface;
+  render::Bvh bvh;
+  int leaf_size = -1;
+  std::optional<render::Octree> octree;
+
+  // pass 1 device data (uploaded on first use)
+  bool bvh_on_device = false;
+  cl::Buffer pos, nrm, bvh_lo, bvh_hi, bvh_info, tri;
+  // pass 2 device data in octree order
+  cl::Buffer vpos, vt, vb, vmat, node_lo, node_hi, node_info;
+  std::size_t pass2_static_bytes = 0;
+
+  explicit Impl(const Context& c) : ctx(c) {}
+  cl::Runtime& rt() const { return *ctx.runtime(); }
+  /// Builds the octree (and its device arrays) for `leaf` when missing or built for another size.
+  void ensure_octree(int leaf);
+  void ensure_bvh_on_device();
+  std::size_t local_size() const;
+};
+
+}  // namespace lucent
