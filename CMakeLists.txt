@@ -35,20 +35,39 @@ add_custom_command(
   COMMENT "Embedding OpenCL kernels" VERBATIM)
 
 # --- the library: src/<layer>/*.cpp -------------------------------------------------------------
+# Compiled once into an object library with hidden visibility. The shared library `lucent` (what
+# the CMake package installs) exports only the public API (include/lucent/, LUCENT_API_BEGIN/END);
+# the CLI and the tests link the static `lucent_internal` made of the same objects, because they
+# also use internals from src/.
+find_package(PNG REQUIRED)
 file(GLOB LUCENT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*/*.cpp)
-add_library(lucent SHARED ${LUCENT_SOURCES} ${LUCENT_EMBEDDED})
+add_library(lucent_objects OBJECT ${LUCENT_SOURCES} ${LUCENT_EMBEDDED})
+set_target_properties(lucent_objects PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden
+                      VISIBILITY_INLINES_HIDDEN ON)
+target_compile_options(lucent_objects PRIVATE ${LUCENT_WARNINGS})
+set(LUCENT_PRIVATE_DEPS OpenEXR::OpenEXR Eigen3::Eigen nlohmann_json::nlohmann_json PNG::PNG)
+target_include_directories(lucent_objects PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include
+                           ${CMAKE_CURRENT_BINARY_DIR}/generated/include ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_compile_definitions(lucent_objects PRIVATE CL_TARGET_OPENCL_VERSION=120)
+target_link_libraries(lucent_objects PRIVATE OpenCL::OpenCL ${LUCENT_PRIVATE_DEPS})
+
+add_library(lucent SHARED $<TARGET_OBJECTS:lucent_objects>)
 add_library(Lucent::lucent ALIAS lucent)
 set_target_properties(lucent PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
                       EXPORT_NAME lucent)
 target_include_directories(lucent
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
          $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated/include>
-         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_definitions(lucent PUBLIC CL_TARGET_OPENCL_VERSION=120)
-target_compile_options(lucent PRIVATE ${LUCENT_WARNINGS})
-target_link_libraries(lucent PUBLIC OpenCL::OpenCL
-                      PRIVATE OpenEXR::OpenEXR Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_link_libraries(lucent PUBLIC OpenCL::OpenCL PRIVATE ${LUCENT_PRIVATE_DEPS})
+
+add_library(lucent_internal STATIC $<TARGET_OBJECTS:lucent_objects>)
+target_include_directories(lucent_internal
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_BINARY_DIR}/generated/include
+         ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_compile_definitions(lucent_internal PUBLIC CL_TARGET_OPENCL_VERSION=120)
+target_link_libraries(lucent_internal PUBLIC OpenCL::OpenCL ${LUCENT_PRIVATE_DEPS})
 configure_file(cmake/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/include/lucent/version.hpp @ONLY)
 
 if(LUCENT_BUILD_TOOLS)

@@ -4,13 +4,14 @@ include(Catch)
 file(GLOB LUCENT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/*.cpp)
 add_executable(lucent_tests main.cpp ${LUCENT_TEST_SOURCES})
 target_include_directories(lucent_tests PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(lucent_tests PRIVATE lucent Catch2::Catch2 OpenEXR::OpenEXR Eigen3::Eigen
+target_link_libraries(lucent_tests PRIVATE lucent_internal Catch2::Catch2 OpenEXR::OpenEXR Eigen3::Eigen
                       nlohmann_json::nlohmann_json)
 target_compile_options(lucent_tests PRIVATE ${LUCENT_WARNINGS})
 target_compile_definitions(lucent_tests PRIVATE
   LUCENT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   LUCENT_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
-  LUCENT_CLI="$<TARGET_FILE:lucent_cli>")
-add_dependencies(lucent_tests lucent_cli)
+  LUCENT_CLI="$<TARGET_FILE:lucent_cli>"
+  LUCENT_SHARED_LIB="$<TARGET_FILE:lucent>")
+add_dependencies(lucent_tests lucent_cli lucent)
 # PoCL's SIGFPE handler and Catch2's signal handlers must not fight.
 catch_discover_tests(lucent_tests PROPERTIES ENVIRONMENT "POCL_SIGFPE_HANDLER=0")

@@ -3,6 +3,7 @@
 // leaves the top surface into a Sample (the measured diffuse BSSRDF R_d), plus the procedural
 // materials (homogeneous, chessboard, stone, jade, marble) it is usually run on.
 #pragma once
+#include "lucent/export.hpp"
 #include <array>
 #include <cstdint>
 #include <memory>
@@ -14,6 +15,7 @@
 #include "lucent/progress.hpp"
 #include "lucent/sample.hpp"
 
+LUCENT_API_BEGIN
 namespace lucent {
 
 using Rgb = std::array<double, 3>;
@@ -133,3 +135,4 @@ Sample acquire(Context& ctx, const AcquireOptions& options, const ProgressFn& pr
                AcquireStats* stats = nullptr);
 
 }  // namespace lucent
+LUCENT_API_END

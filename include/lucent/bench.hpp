@@ -1,11 +1,13 @@
 // Device peak measurement, so that every benchmark can report the fraction of the device's
 // own fp32 FMA throughput and copy bandwidth that it reaches.
 #pragma once
+#include "lucent/export.hpp"
 #include <string>
 #include <vector>
 
 #include "lucent/context.hpp"
 
+LUCENT_API_BEGIN
 namespace lucent {
 
 struct PeakVariant {
@@ -32,3 +34,4 @@ PeakResult measure_peak(const Context& ctx, int repeats = 5, bool quick = false)
 std::vector<float> device_saxpy(const Context& ctx, float a, const std::vector<float>& x, std::vector<float> y);
 
 }  // namespace lucent
+LUCENT_API_END

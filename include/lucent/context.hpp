@@ -1,14 +1,18 @@
 // Device discovery and selection, and the Context every lucent computation runs in.
 // A Context owns (or adopts, see cl_interop.hpp) one OpenCL device, context and queue.
 #pragma once
+#include "lucent/export.hpp"
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
 
-namespace lucent {
+namespace lucent::cl {
+class Runtime;  // internal (src/cl): declared outside the exported region, so it stays hidden
+}
 
-namespace cl { class Runtime; }
+LUCENT_API_BEGIN
+namespace lucent {
 
 /// Facts about one OpenCL device, as `lucent devices` prints them.
 struct DeviceInfo {
@@ -67,3 +71,4 @@ class Context {
 };
 
 }  // namespace lucent
+LUCENT_API_END

@@ -1,9 +1,11 @@
 // lucent's exception types. The library reports every failure by throwing one of these;
 // it never prints to stdout and never calls exit().
 #pragma once
+#include "lucent/export.hpp"
 #include <stdexcept>
 #include <string>
 
+LUCENT_API_BEGIN
 namespace lucent {
 
 /// Base of every error lucent throws.
@@ -50,3 +52,4 @@ class InputError : public Error {
 std::string cl_error_name(int code);
 
 }  // namespace lucent
+LUCENT_API_END

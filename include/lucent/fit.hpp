@@ -1,6 +1,7 @@
 // Fitting a Model to a measured Sample (paper §III-C, DESIGN §1.2): our isotropic term + windowed
 // NMF, the SubEdit baseline, and the Table-I errors and reconstruction used to compare them.
 #pragma once
+#include "lucent/export.hpp"
 #include <cstdint>
 #include <string>
 
@@ -9,6 +10,7 @@
 #include "lucent/progress.hpp"
 #include "lucent/sample.hpp"
 
+LUCENT_API_BEGIN
 namespace lucent {
 
 /// The NMF objective minimised by the multiplicative updates over the window mask Omega.
@@ -108,3 +110,4 @@ Sample reconstruct(const Model& model);
 void check_fittable(const Sample& sample, const std::string& sample_name = {});
 
 }  // namespace lucent
+LUCENT_API_END

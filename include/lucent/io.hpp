@@ -2,6 +2,7 @@
 // image holding every entry point's window) and the acquisition stack (manifest.json + one EXR
 // image of the whole sample per light position). Also a header-only peek at any lucent EXR file.
 #pragma once
+#include "lucent/export.hpp"
 #include <map>
 #include <string>
 #include <variant>
@@ -10,6 +11,7 @@
 #include "lucent/error.hpp"
 #include "lucent/sample.hpp"
 
+LUCENT_API_BEGIN
 namespace lucent {
 
 /// Version of the sample atlas format this build writes and reads (`lucent.format_version`).
@@ -131,3 +133,4 @@ struct StackWriteOptions {
 void write_stack(const Sample& sample, const std::string& folder, const StackWriteOptions& options = {});
 
 }  // namespace lucent
+LUCENT_API_END

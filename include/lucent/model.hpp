@@ -2,6 +2,7 @@
 // and channel an isotropic radial profile on S non-uniform knots, and for "ours" the windowed NMF
 // factors F (points x T) and H (T x points) of the anisotropic residual; plus per-point edit maps.
 #pragma once
+#include "lucent/export.hpp"
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -10,6 +11,7 @@
 
 #include "lucent/sample.hpp"
 
+LUCENT_API_BEGIN
 namespace lucent {
 
 /// Which representation a Model holds.
@@ -183,3 +185,4 @@ class Model {
 std::size_t original_bytes(const Sample& sample);
 
 }  // namespace lucent
+LUCENT_API_END

@@ -2,10 +2,12 @@
 // are the isotropic knots, the NMF feature (F) and coefficient (H) images and the edit maps, with
 // the geometry, knots, fit options and fit errors in header attributes.
 #pragma once
+#include "lucent/export.hpp"
 #include <string>
 
 #include "lucent/model.hpp"
 
+LUCENT_API_BEGIN
 namespace lucent {
 
 /// Version of the model file format this build writes and reads (`lucent.format_version`).
@@ -25,3 +27,4 @@ void write_model(const std::string& path, const Model& model);
 Model read_model(const std::string& path);
 
 }  // namespace lucent
+LUCENT_API_END

@@ -2,11 +2,13 @@
 // (2R+1)^2 window of exit offsets, three channels, stored planar [c][i][k]. All index arithmetic
 // for windows lives here.
 #pragma once
+#include "lucent/export.hpp"
 #include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
 
+LUCENT_API_BEGIN
 namespace lucent {
 
 constexpr int kChannels = 3;
@@ -90,3 +92,4 @@ class Sample {
 };
 
 }  // namespace lucent
+LUCENT_API_END

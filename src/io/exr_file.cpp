@@ -24,20 +24,16 @@
 #include <cstring>
 #include <filesystem>
 #include <limits>
-#include <random>
 #include <set>
 #include <stdexcept>
 
+#include "io/temp_file.hpp"
 #include "lucent/error.hpp"
 
 namespace lucent::exr {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string errno_text(int err) {
-  return std::strerror(err);
-}
 
 /// Attributes every EXR header has (or multi-part/tiled files add): not ours to read or write.
 const std::set<std::string>& standard_attributes() {
@@ -74,32 +70,12 @@ class FdOStream : public Imf::OStream {
  private:
   [[noreturn]] void fail(int err) {
     error_ = err;
-    throw std::runtime_error("write failed: " + errno_text(err));
+    throw std::runtime_error("write failed: " + io::errno_text(err));
   }
   int fd_;
   std::uint64_t pos_ = 0;
   int error_ = 0;
 };
-
-/// Creates `<path>.tmp-XXXXXX` exclusively, with the permissions a plain file gets (umask).
-int create_temp(const std::string& path, std::string& temp) {
-  std::random_device rd;
-  std::mt19937_64 rng((static_cast<std::uint64_t>(rd()) << 32) ^ rd());
-  static const char digits[] = "abcdefghijklmnopqrstuvwxyz0123456789";
-  for (int attempt = 0; attempt < 64; ++attempt) {
-    temp = path + ".tmp-";
-    for (int i = 0; i < 6; ++i) temp += digits[rng() % (sizeof(digits) - 1)];
-    const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    if (fd >= 0) return fd;
-    if (errno != EEXIST) {
-      const int err = errno;
-      temp.clear();
-      throw InputError(path, "", "cannot create the output file: " + errno_text(err));
-    }
-  }
-  temp.clear();
-  throw InputError(path, "", "cannot create a temporary file beside the output");
-}
 
 const char* type_name(Imf::PixelType t) {
   switch (t) {
@@ -160,7 +136,7 @@ std::string value_type(const AttributeValue& v) {
 // ---- Writer ----------------------------------------------------------------------------------
 
 struct Writer::Impl {
-  int fd = -1;
+  std::unique_ptr<io::TempFile> temp;
   std::unique_ptr<FdOStream> stream;
   std::unique_ptr<Imf::OutputFile> file;
 };
@@ -189,23 +165,21 @@ Writer::Writer(std::string path, int width, int height, std::vector<std::string>
       throw InputError(path_, "attribute " + name, "is a standard EXR attribute, not a lucent one");
     insert_attribute(header, name, value);
   }
-  impl_->fd = create_temp(path_, temp_);
+  impl_->temp = std::make_unique<io::TempFile>(path_);
   try {
-    impl_->stream = std::make_unique<FdOStream>(temp_, impl_->fd);
+    impl_->stream = std::make_unique<FdOStream>(impl_->temp->path(), impl_->temp->fd());
     impl_->file = std::make_unique<Imf::OutputFile>(*impl_->stream, header);
   } catch (const std::exception& e) {
     impl_->file.reset();
-    ::close(impl_->fd);
-    ::unlink(temp_.c_str());
+    impl_->temp.reset();
     throw InputError(path_, "", std::string("cannot start writing: ") + e.what());
   }
 }
 
 Writer::~Writer() {
-  if (committed_ || temp_.empty()) return;
-  impl_->file.reset();  // may try to finish the file; harmless, it is removed next
-  if (impl_->fd >= 0) ::close(impl_->fd);
-  ::unlink(temp_.c_str());
+  if (committed_) return;
+  impl_->file.reset();  // may try to finish the file; harmless, the temp file is removed next
+  impl_->temp.reset();
 }
 
 void Writer::write_rows(int rows, const std::vector<const float*>& planes) {
@@ -254,23 +228,9 @@ void Writer::commit() {
     throw std::logic_error("exr::Writer::commit with " + std::to_string(next_row_) + " of " + std::to_string(height_) +
                            " rows written");
   impl_->file.reset();  // writes the line-offset table; errors land in the stream
-  int err = impl_->stream->error();
-  if (!err && ::fsync(impl_->fd) != 0) err = errno;
-  if (::close(impl_->fd) != 0 && !err) err = errno;
-  impl_->fd = -1;
-  if (!err && std::rename(temp_.c_str(), path_.c_str()) != 0) err = errno;
-  if (err) {
-    ::unlink(temp_.c_str());
-    throw InputError(path_, "", "cannot write: " + errno_text(err));
-  }
+  impl_->temp->close(impl_->stream->error());
+  impl_->temp->commit();
   committed_ = true;
-  // Make the rename itself durable; failure here loses nothing already reported.
-  const std::string dir = fs::path(path_).parent_path().empty() ? "." : fs::path(path_).parent_path().string();
-  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dfd >= 0) {
-    (void)::fsync(dfd);
-    ::close(dfd);
-  }
 }
 
 void write_image(const std::string& path, const Image& image, PixelType pixels) {
@@ -291,24 +251,9 @@ void write_image(const std::string& path, const Image& image, PixelType pixels) 
 }
 
 void write_file_atomic(const std::string& path, const std::string& bytes) {
-  std::string temp;
-  const int fd = create_temp(path, temp);
-  int err = 0;
-  for (std::size_t done = 0; done < bytes.size() && !err;) {
-    const ssize_t w = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (w < 0 && errno == EINTR) continue;
-    if (w <= 0)
-      err = w < 0 ? errno : ENOSPC;
-    else
-      done += static_cast<std::size_t>(w);
-  }
-  if (!err && ::fsync(fd) != 0) err = errno;
-  if (::close(fd) != 0 && !err) err = errno;
-  if (!err && std::rename(temp.c_str(), path.c_str()) != 0) err = errno;
-  if (err) {
-    ::unlink(temp.c_str());
-    throw InputError(path, "", "cannot write: " + errno_text(err));
-  }
+  io::TempFile temp(path);
+  temp.write_all(bytes.data(), bytes.size());
+  temp.commit();
 }
 
 // ---- Reader ----------------------------------------------------------------------------------

@@ -21,7 +21,7 @@ constexpr float kHalfMax = 65504.0f;
 // ---- writing ---------------------------------------------------------------------------------
 
 /// Writes one scanline EXR image, ZIP compressed, atomically: rows go to `<path>.tmp-XXXXXX` in
-/// the same folder, commit() renames it over `path`. If commit() is not reached (an exception,
+/// the same folder (an io::TempFile, so a signal removes it too), commit() renames it over `path`. If commit() is not reached (an exception,
 /// an early return) the destructor removes the temp file, so no half-written output remains.
 /// Channels are given in any order; each write_rows() call passes one plane per channel in that
 /// order. Every failure throws InputError naming `path`.
@@ -46,7 +46,7 @@ class Writer {
 
  private:
   struct Impl;
-  std::string path_, temp_;
+  std::string path_;
   int width_, height_, next_row_ = 0;
   std::vector<std::string> channels_;
   PixelType pixels_;

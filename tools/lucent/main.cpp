@@ -4,12 +4,14 @@
 #include <exception>
 
 #include "commands.hpp"
+#include "io/temp_file.hpp"
 #include "lucent/error.hpp"
 #include "lucent/version.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"lucent " LUCENT_VERSION_STRING
                " - measured anisotropic heterogeneous translucent materials (OpenCL)"};
+  lucent::io::install_signal_cleanup();  // Ctrl-C / SIGTERM leave no temp file behind
   app.require_subcommand(1);
   app.set_version_flag("--version", LUCENT_VERSION_STRING);
   lucent::cli::add_devices_command(app);
