@@ -8,6 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "lucent/export.hpp"
+
+LUCENT_API_BEGIN
 namespace lucent {
 
 struct Vec3f {
@@ -79,3 +82,4 @@ std::vector<std::string> procedural_mesh_names();
 Mesh grid_patch(int n, double spacing);
 
 }  // namespace lucent
+LUCENT_API_END

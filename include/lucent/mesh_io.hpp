@@ -5,8 +5,10 @@
 #include <string>
 #include <vector>
 
+#include "lucent/export.hpp"
 #include "lucent/mesh.hpp"
 
+LUCENT_API_BEGIN
 namespace lucent {
 
 /// What read_gltf() found.
@@ -32,11 +34,12 @@ struct GltfReadReport {
 /// of range, a scene with no triangle at all.
 Mesh read_gltf(const std::string& path, GltfReadReport* report = nullptr);
 
-/// Writes `mesh` as glTF 2.0: binary (.glb) when `path` ends in ".glb", else .gltf with the buffer
-/// embedded as a data URI. POSITION, NORMAL (when present), COLOR_0 (linear RGB floats in 0..1,
-/// clamped, one per vertex; omitted when `colors` is empty), u32 indices, one node. Writes exactly
-/// `path` (callers stage it); throws InputError naming the file when it cannot be written or
-/// when `colors` has the wrong size.
-void write_gltf(const std::string& path, const Mesh& mesh, const std::vector<Vec3f>& colors = {});
+/// Writes `mesh` as glTF 2.0, binary (.glb) or JSON (.gltf, the buffer embedded as a data URI):
+/// POSITION, NORMAL and TEXCOORD_0 (when present), COLOR_0 (linear RGB floats in 0..1, clamped, one per vertex;
+/// omitted when `colors` is empty), u32 indices, one node, an unlit material (so viewers show
+/// the colours as they are). Writes exactly `path` (callers stage it); throws InputError naming
+/// the file when it cannot be written or when `colors` has the wrong size.
+void write_gltf(const std::string& path, const Mesh& mesh, const std::vector<Vec3f>& colors = {}, bool binary = true);
 
 }  // namespace lucent
+LUCENT_API_END

@@ -12,14 +12,17 @@
 #include <vector>
 
 #include "lucent/context.hpp"
+#include "lucent/export.hpp"
+#include "lucent/image.hpp"
 #include "lucent/mesh.hpp"
 #include "lucent/model.hpp"
 #include "lucent/progress.hpp"
 #include "lucent/sample.hpp"
 
+LUCENT_API_BEGIN
 namespace lucent {
 
-using Color = std::array<double, 3>;
+using Rgb = std::array<double, 3>;  ///< linear RGB (the same alias as acquire.hpp's)
 struct Vec3d {
   double x = 0, y = 0, z = 0;
 };
@@ -87,7 +90,7 @@ LightType light_type_from_string(const std::string& s);  ///< throws InputError
 /// spot, stripe: at `target`, falling off as 1/r^2 around it; directional, back: everywhere).
 struct Light {
   LightType type = LightType::Directional;
-  Color color{1, 1, 1};
+  Rgb color{1, 1, 1};
   double intensity = 1;
   Vec3d direction{0, 1, 1};  ///< directional: towards the light; ambient: up
   Vec3d position{0, 0, 0};
@@ -185,14 +188,6 @@ struct Pass2Result {
   std::size_t device_bytes = 0; ///< device memory held by pass 2
 };
 
-/// A float RGB picture, top row first, linear radiance; `mask` marks pixels covered by the object
-/// (fraction 0..1 with supersampling).
-struct Rendering {
-  int width = 0, height = 0;
-  std::vector<float> rgb;   ///< width * height * 3
-  std::vector<float> mask;  ///< width * height
-};
-
 struct CameraFrame {
   Vec3d eye, target, up;
   double fov_deg = 30;
@@ -236,10 +231,11 @@ class Renderer {
   /// weighted sum.
   std::unique_ptr<RelightCache> relight_cache(const RenderMaterial& material, const IntegratorOptions& options);
 
-  /// Rasterizes per-vertex radiance (z-buffer, barycentric interpolation) at width x height with
-  /// ssaa x ssaa samples per pixel; background pixels get `background`.
-  Rendering rasterize(const std::vector<Rgbf>& radiance, const CameraFrame& camera, int width, int height, int ssaa = 2,
-                      Color background = {0, 0, 0}) const;
+  /// Rasterizes per-vertex radiance (z-buffer, perspective-correct barycentric interpolation) at
+  /// width x height with ssaa x ssaa samples per pixel: an RGBA image, linear radiance over black
+  /// (so premultiplied by coverage), alpha = the object's coverage of the pixel.
+  Image rasterize(const std::vector<Rgbf>& radiance, const CameraFrame& camera, int width, int height,
+                  int ssaa = 2) const;
 
   struct Impl;
 
@@ -264,7 +260,55 @@ class RelightCache {
   std::unique_ptr<Impl> impl_;
 };
 
+// ---- scene files -----------------------------------------------------------------------------------
+
+/// Everything `lucent render` needs besides the command line (docs/rendering.md, "Scene file").
+struct RenderScene {
+  std::string mesh;  ///< a .glb / .gltf path, or "procedural:<name>" (procedural_mesh_names())
+  std::string sample, subedit, model;  ///< material files: measured sample atlas, SubEdit model, our model
+  MappingOptions mapping;
+  std::vector<Light> lights;  ///< empty: default_lights()
+  CameraOptions camera;
+  int width = 800, height = 600, ssaa = 2;
+  double exposure = 0;  ///< 0: automatic (the reference rendering's bright end at 0.9)
+  Rgb background{0.03, 0.03, 0.035};  ///< linear display value behind the object
+  IntegratorOptions integrator;
+  double ior = kDefaultIor;
+};
+
+/// Reads a JSON scene file. Relative paths are taken relative to the file's folder. Throws
+/// InputError naming the file and the JSON path ("lights[1].cone_deg") for invalid JSON, unknown
+/// keys (typos), wrong types and values out of range.
+RenderScene read_render_scene(const std::string& path);
+
+// ---- pictures --------------------------------------------------------------------------------------
+
+/// Exposure that puts the 99th percentile of the luminance of the covered pixels (alpha > 0.5) of a
+/// linear RGBA rendering at 0.9 (1 when nothing is covered or it is black).
+double auto_exposure(const Image& rendering);
+
+/// Mean over covered pixels of sum_c |a - ref| / sum_c ref (the Table-I error of an image), and the
+/// per-pixel map (NaN where the reference is uncovered or darker than 1e-3 of its bright end).
+double relative_error(const Image& a, const Image& ref, std::vector<float>* map = nullptr);
+
+struct SheetOptions {
+  double exposure = 1;      ///< applied to every panel (linear), then sRGB
+  Rgb background{0.03, 0.03, 0.035};  ///< linear display value behind the object
+  int reference = 0;        ///< panel the error maps compare against; -1: no error maps
+  double error_max = 0.25;  ///< heat-map range [0, error_max]
+};
+
+/// Renderings side by side, captioned with `labels`; below each but the reference, its relative
+/// error against the reference as a magma heat map with a colour bar. Display-encoded RGB.
+Image comparison_sheet(const std::vector<Image>& renders, const std::vector<std::string>& labels,
+                       const SheetOptions& options);
+
+/// A rendering (linear RGB premultiplied by coverage, alpha = coverage; rasterize() over black) as
+/// a display image: exposure x RGB over `background` (linear), sRGB encoded, alpha dropped.
+Image display_image(const Image& rendering, double exposure, Rgb background = {0.03, 0.03, 0.035});
+
 /// Relative RMS difference sqrt(sum (a - b)^2 / sum b^2) over every channel of every vertex.
 double relative_rms(const std::vector<Rgbf>& a, const std::vector<Rgbf>& b);
 
 }  // namespace lucent
+LUCENT_API_END

@@ -21,6 +21,7 @@ struct V3 {
 V3 v3(const Vec3f& a) { return {a.x, a.y, a.z}; }
 V3 sub(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
 V3 cross(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+double dot3(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 double norm(V3 a) { return std::sqrt(a.x * a.x + a.y * a.y + a.z * a.z); }
 Vec3f f3(V3 a) { return {float(a.x), float(a.y), float(a.z)}; }
 
@@ -72,7 +73,7 @@ std::vector<Vec3f> vertex_normals(const Mesh& mesh) {
   std::vector<unsigned> idx(mesh.triangles.size() * 3);
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
     for (int k = 0; k < 3; ++k) idx[3 * t + k] = mesh.triangles[t][k];
-  const std::size_t groups = meshopt_generateVertexRemapMulti(group.data(), nullptr, n, n, &pos, 1);
+  const std::size_t groups = meshopt_generateVertexRemapMulti(group.data(), idx.data(), idx.size(), n, &pos, 1);
   std::vector<V3> acc(groups, V3{0, 0, 0});
   for (const auto& tri : mesh.triangles) {
     const V3 a = v3(mesh.positions[tri[0]]), b = v3(mesh.positions[tri[1]]), c = v3(mesh.positions[tri[2]]);
@@ -82,8 +83,9 @@ std::vector<Vec3f> vertex_normals(const Mesh& mesh) {
       s = {s.x + nrm.x, s.y + nrm.y, s.z + nrm.z};
     }
   }
-  std::vector<Vec3f> out(n);
+  std::vector<Vec3f> out(n, Vec3f{0, 0, 1});
   for (std::size_t v = 0; v < n; ++v) {
+    if (group[v] == ~0u) continue;  // not referenced by any triangle
     const V3 s = acc[group[v]];
     const double l = norm(s);
     out[v] = l > 0 ? f3({s.x / l, s.y / l, s.z / l}) : Vec3f{0, 0, 1};
@@ -210,15 +212,16 @@ MeshCleanReport clean_mesh(Mesh& m, const MeshCleanOptions& o, const std::string
 
 namespace {
 
-// A periodic (nu x nv) grid of vertices with seam copies (nu+1 x nv+1) so UVs run 0..1.
+// A periodic (nu x nv) grid of vertices with seam copies (nu+1 x nv+1); UVs run 0..u_scale along
+// u and 0..1 along v, u_scale = length along u / length along v, so a UV unit is about square.
 template <class F>
-Mesh tube_grid(int nu, int nv, F&& point) {
+Mesh tube_grid(int nu, int nv, double u_scale, F&& point) {
   Mesh m;
   for (int i = 0; i <= nu; ++i)
     for (int j = 0; j <= nv; ++j) {
       const double u = double(i) / nu, v = double(j) / nv;
       m.positions.push_back(f3(point(u, v)));
-      m.uvs.push_back({float(u), float(v)});
+      m.uvs.push_back({float(u * u_scale), float(v)});
     }
   const auto id = [nv](int i, int j) { return std::uint32_t(i * (nv + 1) + j); };
   for (int i = 0; i < nu; ++i)
@@ -240,7 +243,9 @@ Mesh knot(double detail) {
   const int nv = std::max(8, int(std::lround(80 * std::sqrt(detail))));
   const double a = 0.2;  // tube radius: thin against the knot, so back light passes through
   const double two_pi = 6.283185307179586;
-  return tube_grid(nu, nv, [&](double u, double v) {
+  double length = 0;  // of the centre curve
+  for (int k = 0; k < 4096; ++k) length += norm(sub(knot_curve(two_pi * (k + 1) / 4096), knot_curve(two_pi * k / 4096)));
+  return tube_grid(nu, nv, length / (two_pi * a), [&](double u, double v) {
     const double t = two_pi * u, h = 1e-4;
     const V3 c = knot_curve(t);
     const V3 d1 = sub(knot_curve(t + h), knot_curve(t - h));
@@ -260,7 +265,7 @@ Mesh torus(double detail) {
   const int nu = std::max(16, int(std::lround(160 * std::sqrt(detail))));
   const int nv = std::max(8, int(std::lround(64 * std::sqrt(detail))));
   const double two_pi = 6.283185307179586, R = 1, r = 0.35;
-  return tube_grid(nu, nv, [&](double u, double v) {
+  return tube_grid(nu, nv, R / r, [&](double u, double v) {
     const double a = two_pi * u, b = two_pi * v;
     return V3{(R + r * std::cos(b)) * std::cos(a), (R + r * std::cos(b)) * std::sin(a), r * std::sin(b)};
   });
@@ -270,7 +275,7 @@ Mesh sphere(double detail) {
   const int nu = std::max(16, int(std::lround(140 * std::sqrt(detail))));
   const int nv = std::max(8, int(std::lround(70 * std::sqrt(detail))));
   const double pi = 3.141592653589793;
-  Mesh m = tube_grid(nu, nv, [&](double u, double v) {
+  Mesh m = tube_grid(nu, nv, 2.0, [&](double u, double v) {
     const double phi = 2 * pi * u, th = pi * v;
     return V3{std::sin(th) * std::cos(phi), std::sin(th) * std::sin(phi), std::cos(th)};
   });
@@ -311,6 +316,13 @@ Mesh procedural_mesh(const std::string& name, double detail) {
     std::string known;
     for (const auto& n : procedural_mesh_names()) known += (known.empty() ? "" : ", ") + n;
     throw InputError("", "mesh", "unknown procedural mesh '" + name + "' (known: " + known + ")");
+  }
+  if (name != "patch") {  // closed surfaces: wind counter-clockwise seen from outside (positive volume)
+    double volume = 0;
+    for (const auto& t : m.triangles)
+      volume += dot3(v3(m.positions[t[0]]), cross(v3(m.positions[t[1]]), v3(m.positions[t[2]])));
+    if (volume < 0)
+      for (auto& t : m.triangles) std::swap(t[1], t[2]);
   }
   clean_mesh(m);  // normals; seam copies keep their own UVs; sphere pole slivers are dropped
   return m;

@@ -423,7 +423,7 @@ int add_accessor(tinygltf::Model& m, int view, int component, int type, std::siz
 }
 }  // namespace
 
-void write_gltf(const std::string& path, const Mesh& mesh, const std::vector<Vec3f>& colors) {
+void write_gltf(const std::string& path, const Mesh& mesh, const std::vector<Vec3f>& colors, bool binary) {
   if (!colors.empty() && colors.size() != mesh.positions.size())
     throw InputError(path, "COLOR_0", std::to_string(colors.size()) + " colours for " +
                                           std::to_string(mesh.positions.size()) + " vertices");
@@ -441,6 +441,10 @@ void write_gltf(const std::string& path, const Mesh& mesh, const std::vector<Vec
   if (!mesh.normals.empty()) {
     const int nv = add_view(m, mesh.normals, TINYGLTF_TARGET_ARRAY_BUFFER);
     prim.attributes["NORMAL"] = add_accessor(m, nv, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, mesh.normals.size());
+  }
+  if (mesh.has_uvs()) {
+    const int uv = add_view(m, mesh.uvs, TINYGLTF_TARGET_ARRAY_BUFFER);
+    prim.attributes["TEXCOORD_0"] = add_accessor(m, uv, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC2, mesh.uvs.size());
   }
   if (!colors.empty()) {
     std::vector<Vec3f> c(colors);
@@ -475,7 +479,6 @@ void write_gltf(const std::string& path, const Mesh& mesh, const std::vector<Vec
   scene.nodes.push_back(0);
   m.scenes.push_back(scene);
   m.defaultScene = 0;
-  const bool binary = path.size() >= 4 && path.compare(path.size() - 4, 4, ".glb") == 0;
   tinygltf::TinyGLTF writer;
   if (!writer.WriteGltfSceneToFile(&m, path, false, true, !binary, binary))
     throw InputError(path, "", "cannot write the glTF file");

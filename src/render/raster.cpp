@@ -72,8 +72,8 @@ CameraFrame Renderer::camera(const CameraOptions& o) const {
   return c;
 }
 
-Rendering Renderer::rasterize(const std::vector<Rgbf>& L, const CameraFrame& cam, int width, int height, int ssaa,
-                              Color background) const {
+Image Renderer::rasterize(const std::vector<Rgbf>& L, const CameraFrame& cam, int width, int height,
+                          int ssaa) const {
   const render::Surface& s = impl_->surface;
   if (L.size() != s.size()) throw InputError("", "radiance", "one value per vertex expected");
   if (width < 1 || height < 1 || width > 16384 || height > 16384 || ssaa < 1 || ssaa > 8)
@@ -117,10 +117,7 @@ Rendering Renderer::rasterize(const std::vector<Rgbf>& L, const CameraFrame& cam
         for (int c = 0; c < 3; ++c) col[i * 3 + c] = float(w0 * L[t[0]][c] + w1 * L[t[1]][c] + w2 * L[t[2]][c]);
       }
   }
-  Rendering out;
-  out.width = width, out.height = height;
-  out.rgb.assign(std::size_t(width) * height * 3, 0.0f);
-  out.mask.assign(std::size_t(width) * height, 0.0f);
+  Image out(width, height, 4);
   const double inv = 1.0 / (ssaa * ssaa);
   for (int y = 0; y < height; ++y)
     for (int x = 0; x < width; ++x) {
@@ -130,11 +127,11 @@ Rendering Renderer::rasterize(const std::vector<Rgbf>& L, const CameraFrame& cam
           const std::size_t i = std::size_t(y * ssaa + b) * W + (x * ssaa + a);
           const bool hit = depth[i] > 0;
           cover += hit;
-          for (int c = 0; c < 3; ++c) acc[c] += hit ? col[i * 3 + c] : background[c];
+          if (hit)
+            for (int c = 0; c < 3; ++c) acc[c] += col[i * 3 + c];
         }
-      const std::size_t o = std::size_t(y) * width + x;
-      for (int c = 0; c < 3; ++c) out.rgb[o * 3 + c] = float(acc[c] * inv);
-      out.mask[o] = float(cover * inv);
+      for (int c = 0; c < 3; ++c) out.at(x, y, c) = float(acc[c] * inv);
+      out.at(x, y, 3) = float(cover * inv);
     }
   return out;
 }

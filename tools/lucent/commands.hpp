@@ -12,6 +12,7 @@ void add_info_command(CLI::App& app);
 void add_fit_command(CLI::App& app);
 void add_eval_command(CLI::App& app);
 void add_acquire_command(CLI::App& app);
+void add_render_command(CLI::App& app);
 /// `bench nmf` (cmd_bench_nmf.cpp), registered by add_bench_command().
 void add_bench_nmf(CLI::App& bench);
 /// `bench acquire` (cmd_bench_acquire.cpp), registered by add_bench_command().
