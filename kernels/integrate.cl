@@ -210,3 +210,13 @@ __kernel void apply_cut(const int n, __global const int* restrict offsets, __glo
   }
   out_m[o] = (float4)(acc, 0.0f);
 }
+
+// R^_d of given pairs (material points and offsets): the material functions on their own, for the
+// test against MaterialEval::pair (src/render/material.cpp).
+__kernel void eval_pairs(const int n, __global const int* restrict ms, __global const float2* restrict ds,
+                         __global const int* restrict mo, __global const float2* restrict dq, MATERIAL_ARGS,
+                         __global float4* restrict out) {
+  const int i = get_global_id(0);
+  if (i >= n) return;
+  out[i] = (float4)(pair_rd(ms[i], ds[i], mo[i], dq[i], MATERIAL_PASS), 0.0f);
+}

@@ -252,6 +252,28 @@ std::vector<Rgbf> RelightCache::exitance(const std::vector<Rgbf>& E, double* sec
   return res;
 }
 
+std::vector<Rgbf> render::device_pairs(const Context& ctx, const RenderMaterial& m, const std::vector<PairQuery>& q) {
+  cl::Runtime& rt = *ctx.runtime();
+  DeviceTables dt(rt, m);
+  const int n = int(q.size());
+  std::vector<int> ms(n), mo(n);
+  std::vector<float> ds(2 * std::size_t(n)), dq(2 * std::size_t(n));
+  for (int i = 0; i < n; ++i) {
+    ms[i] = q[i].ms, mo[i] = q[i].mo;
+    ds[2 * i] = q[i].dsx, ds[2 * i + 1] = q[i].dsy, dq[2 * i] = q[i].dqx, dq[2 * i + 1] = q[i].dqy;
+  }
+  cl::Buffer bms = rt.upload(ms), bmo = rt.upload(mo), bds = rt.upload(ds), bdq = rt.upload(dq);
+  cl::Buffer out = rt.alloc(std::size_t(n) * 16);
+  cl::Kernel k = rt.kernel("integrate.cl", "eval_pairs", dt.host.defines + " -DMODE=0");
+  k.args(n, bms, bds, bmo, bdq, dt.knots, dt.iso, dt.F, dt.Ht, dt.edits, dt.window, out);
+  rt.launch(k, cl::round_up(std::size_t(n), 64), 64);
+  std::vector<float> v(std::size_t(n) * 4);
+  rt.read(out, v);
+  std::vector<Rgbf> r(n);
+  for (int i = 0; i < n; ++i) r[i] = {v[4 * i], v[4 * i + 1], v[4 * i + 2]};
+  return r;
+}
+
 double relative_rms(const std::vector<Rgbf>& a, const std::vector<Rgbf>& b) {
   double num = 0, den = 0;
   const std::size_t n = std::min(a.size(), b.size());

@@ -59,7 +59,7 @@ double MaterialEval::profile(int c, int m, double dx, double dy) const {
   const Model& md = *model_;
   const double a = md.edits.albedo(c, m), s = md.edits.range(c, m);
   const double ex = dx / s, ey = dy / s;  // P'_x(d) = a / s^2 P_x(d / s)  (DESIGN §1.4)
-  if (std::fabs(ex) > R_ + 1e-9 || std::fabs(ey) > R_ + 1e-9) return 0;
+  if (std::fabs(ex) > R_ + kWindowSlack || std::fabs(ey) > R_ + kWindowSlack) return 0;
   const double g = md.radial(c, m, std::sqrt(ex * ex + ey * ey));
   if (kind_ == MaterialKind::SubEdit || md.terms() == 0) return a / (s * s) * g;
   const Factors& fac = md.factors(c);
@@ -78,7 +78,7 @@ double MaterialEval::profile(int c, int m, double dx, double dy) const {
 }
 
 double MaterialEval::measured(int c, int m, double dx, double dy) const {
-  if (std::fabs(dx) > R_ + 1e-9 || std::fabs(dy) > R_ + 1e-9) return 0;
+  if (std::fabs(dx) > R_ + kWindowSlack || std::fabs(dy) > R_ + kWindowSlack) return 0;
   const int x = m % W_, y = m / W_;
   const double ex = reflect(x + dx, W_) - x, ey = reflect(y + dy, H_) - y;
   const int x0 = int(std::floor(ex)), y0 = int(std::floor(ey));

@@ -17,6 +17,10 @@ namespace lucent::render {
 
 enum class MaterialKind { Ours = 0, SubEdit = 1, Measured = 2 };
 
+/// An offset up to R + this (pixels) still lies inside the window: float offsets that should be
+/// exactly R (a vertex grid on the pixel grid) must not drop out (integrate.cl: WINDOW_SLACK).
+constexpr double kWindowSlack = 1e-3;
+
 class MaterialEval {
  public:
   explicit MaterialEval(const RenderMaterial& m);

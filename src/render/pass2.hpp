@@ -44,4 +44,12 @@ std::vector<Rgbd> reference_walk(const Surface& s, const Octree& t, const Materi
 /// Every vertex pair within the support, without the octree (the walk's own reference).
 std::vector<Rgbd> reference_all_pairs(const Surface& s, const MaterialEval& m, const std::vector<Rgbf>& irradiance);
 
+/// One pair for eval_pairs (integrate.cl): material points and offsets (pixels) on both sides.
+struct PairQuery {
+  int ms = 0, mo = 0;
+  float dsx = 0, dsy = 0, dqx = 0, dqy = 0;
+};
+/// R^_d of each pair evaluated by the kernel's material functions (the test of MaterialEval::pair).
+std::vector<Rgbf> device_pairs(const Context& ctx, const RenderMaterial& m, const std::vector<PairQuery>& q);
+
 }  // namespace lucent::render

@@ -1,0 +1,212 @@
+// Kernel-vs-CPU-reference tests of the renderer: irradiance.cl (every light type, shadows, Fresnel)
+// against the double reference, the BVH against testing every triangle, integrate.cl (every
+// material kind, edited models, brute force and hierarchical) against the double walk, the walk
+// against the all-pairs sum, and the relighting cache against a direct integration.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <random>
+
+#include "lucent/render.hpp"
+#include "render/bvh.hpp"
+#include "render/pass2.hpp"
+#include "render_support.hpp"
+#include "support.hpp"
+
+using namespace lucent;
+
+namespace {
+
+// Worst |a - b| / (|b| + floor) per channel, floor = 1e-3 of the largest |b|.
+double worst_relative(const std::vector<Rgbf>& a, const std::vector<std::array<double, 3>>& b) {
+  double big = 0, worst = 0;
+  for (const auto& v : b)
+    for (double x : v) big = std::max(big, std::fabs(x));
+  for (std::size_t i = 0; i < b.size(); ++i)
+    for (int c = 0; c < 3; ++c) worst = std::max(worst, std::fabs(a[i][c] - b[i][c]) / (std::fabs(b[i][c]) + 1e-3 * big));
+  return worst;
+}
+
+// A torus with a sphere floating above it: self-shadowing and a cast shadow.
+Mesh blocker_scene() {
+  Mesh m = procedural_mesh("torus", 0.15);
+  Mesh ball = procedural_mesh("sphere", 0.05);
+  const auto base = std::uint32_t(m.vertex_count());
+  for (auto p : ball.positions) m.positions.push_back({0.3f * p.x, 0.3f * p.y, 0.3f * p.z + 1.0f});
+  m.normals.insert(m.normals.end(), ball.normals.begin(), ball.normals.end());
+  m.uvs.insert(m.uvs.end(), ball.uvs.begin(), ball.uvs.end());
+  for (auto t : ball.triangles) m.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+  return m;
+}
+
+std::vector<Light> every_light() {
+  std::vector<Light> L(6);
+  L[0].type = LightType::Directional, L[0].direction = {0.3, 0.2, 1}, L[0].color = {1, 0.8, 0.6};
+  L[1].type = LightType::Point, L[1].position = {0.5, -0.4, 2.5}, L[1].intensity = 0.5;
+  L[2].type = LightType::Spot, L[2].position = {-1, 1, 2}, L[2].cone_deg = 20, L[2].falloff_deg = 10;
+  L[3].type = LightType::Stripe, L[3].position = {0.2, 0.1, 3}, L[3].period_mm = 1.5, L[3].orientation_deg = 30;
+  L[4].type = LightType::Back, L[4].intensity = 0.7;
+  L[5].type = LightType::Ambient, L[5].direction = {0, 0, 1}, L[5].intensity = 0.1;
+  return L;
+}
+
+}  // namespace
+
+TEST_CASE("render kernels: the BVH finds exactly the hits of testing every triangle", "[render][kernel]") {
+  const Mesh m = blocker_scene();
+  const render::Bvh bvh = render::build_bvh(m);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.5, 1.5);
+  int hits = 0;
+  for (int k = 0; k < 3000; ++k) {
+    const render::Vec3 o{u(rng), u(rng), u(rng) + 0.5}, d = render::normalize(render::Vec3{u(rng), u(rng), u(rng)});
+    const double tmax = k % 2 ? 1e300 : 1.0;
+    const bool a = render::occluded(bvh, m, o, d, 1e-9, tmax), b = render::occluded_brute(m, o, d, 1e-9, tmax);
+    REQUIRE(a == b);
+    hits += a;
+  }
+  CHECK(hits > 300);
+  CHECK(hits < 2700);
+}
+
+TEST_CASE("render kernels: irradiance.cl matches the double reference for every light type", "[render][kernel]") {
+  const Model mat = test::homogeneous_model(ModelKind::Ours, 8, 2, 0.25, 0.8, 1.0);
+  Renderer r(test::context(), blocker_scene(), {}, MaterialGeometry::of(mat));
+  const CameraFrame cam = r.camera({});
+  const auto lights = every_light();
+  const Pass1Result dev = r.irradiance(lights, cam, 1.4);
+  const auto ref = r.irradiance_reference(lights, cam, 1.4);
+  REQUIRE(dev.irradiance.size() == ref.size());
+  // Tolerance: float vs double per vertex 1e-4 relative; a ray grazing an edge may flip its
+  // shadow decision in float, and a vertex on a stripe edge its stripe: at most 0.5% of vertices.
+  std::size_t off = 0;
+  double peak = 0;
+  for (const auto& v : ref) peak = std::max({peak, v[0], v[1], v[2]});
+  for (std::size_t i = 0; i < ref.size(); ++i)
+    for (int c = 0; c < 3; ++c)
+      if (std::fabs(dev.irradiance[i][c] - ref[i][c]) > 1e-4 * (ref[i][c] + 1e-3 * peak)) {
+        ++off;
+        break;
+      }
+  INFO(off << " of " << ref.size() << " vertices differ");
+  CHECK(double(off) <= 0.005 * double(ref.size()));
+  CHECK(peak > 0);
+}
+
+TEST_CASE("render kernels: integrate.cl's material functions match MaterialEval", "[render][kernel]") {
+  Model ours = test::heterogeneous_model(12, 3, 0.25, 5);
+  Model edited = ours;
+  for (int c = 0; c < kChannels; ++c) {
+    edited.edits.albedo_scale[c].assign(ours.points(), 0.8f);
+    edited.edits.range_scale[c].assign(ours.points(), 1.3f);
+  }
+  const Model sub = test::homogeneous_model(ModelKind::SubEdit, 12, 3, 0.25, 0.6, 1.2);
+  const Sample meas = test::sample_of(ours);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> off(-4.5f, 4.5f);
+  std::uniform_int_distribution<int> pt(0, 143);
+  std::vector<render::PairQuery> q(4000);
+  for (auto& p : q) p = {pt(rng), pt(rng), off(rng), off(rng), off(rng), off(rng)};
+  for (auto& p : q)
+    if (pt(rng) % 4 == 0) p.dsx = std::round(p.dsx), p.dqy = std::round(p.dqy);  // integer offsets too
+  for (const Model* m : std::vector<const Model*>{&ours, &edited, &sub}) {
+    RenderMaterial rm;
+    rm.model = m;
+    const render::MaterialEval ev(rm);
+    const auto dev = render::device_pairs(test::context(), rm, q);
+    double worst = 0;
+    for (std::size_t i = 0; i < q.size(); ++i) {
+      const auto ref = ev.pair(q[i].ms, q[i].dsx, q[i].dsy, q[i].mo, q[i].dqx, q[i].dqy);
+      for (int c = 0; c < 3; ++c) worst = std::max(worst, std::fabs(dev[i][c] - ref[c]) / (ref[c] + 1e-3));
+    }
+    CHECK(worst < 1e-5);
+  }
+  RenderMaterial rm;
+  rm.sample = &meas;
+  const render::MaterialEval ev(rm);
+  const auto dev = render::device_pairs(test::context(), rm, q);
+  double worst = 0;
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    const auto ref = ev.pair(q[i].ms, q[i].dsx, q[i].dsy, q[i].mo, q[i].dqx, q[i].dqy);
+    for (int c = 0; c < 3; ++c) worst = std::max(worst, std::fabs(dev[i][c] - ref[c]) / (ref[c] + 1e-3));
+  }
+  CHECK(worst < 1e-5);
+}
+
+TEST_CASE("render kernels: integrate.cl matches the double walk for every material kind", "[render][kernel]") {
+  Model ours = test::heterogeneous_model(12, 3, 0.25, 5);
+  Model edited = ours;
+  for (int c = 0; c < kChannels; ++c) {
+    edited.edits.albedo_scale[c].assign(ours.points(), 0.8f);
+    edited.edits.range_scale[c].assign(ours.points(), 1.0f);
+    for (int i = 0; i < ours.points(); i += 3) edited.edits.range_scale[c][i] = 1.5f;
+  }
+  const Model sub = test::homogeneous_model(ModelKind::SubEdit, 12, 3, 0.25, 0.6, 1.2);
+  const Sample meas = test::sample_of(ours);
+  MappingOptions mo;
+  mo.mode = MappingMode::Triplanar;
+  mo.fit_size_mm = 6;  // support 1.06 mm (1.6 mm edited): dozens of vertices in it
+  Renderer r(test::context(), procedural_mesh("sphere", 0.12), mo, MaterialGeometry::of(ours));
+  const CameraFrame cam = r.camera({});
+  const std::vector<Rgbf> E = r.irradiance(every_light(), cam, 1.5).irradiance;
+  struct Case {
+    const char* name;
+    RenderMaterial m;
+  };
+  std::vector<Case> cases(4);
+  cases[0] = {"ours", {}}, cases[1] = {"edited", {}}, cases[2] = {"subedit", {}}, cases[3] = {"measured", {}};
+  cases[0].m.model = &ours, cases[1].m.model = &edited, cases[2].m.model = &sub, cases[3].m.sample = &meas;
+  for (const Case& k : cases)
+    for (double eps : {0.0, 0.25}) {
+      INFO(k.name << " epsilon " << eps);
+      IntegratorOptions o;
+      o.epsilon = eps;
+      o.method = eps == 0 ? Integrator::BruteForce : Integrator::Hierarchical;
+      const Pass2Result dev = r.integrate(k.m, E, o, cam, 1.5);
+      const auto ref = r.integrate_reference(k.m, E, o);
+      CHECK(worst_relative(dev.exitance, ref) < 2e-4);
+      CHECK(dev.evaluations > 20 * r.report().vertices);
+    }
+}
+
+TEST_CASE("render kernels: the octree walk with epsilon 0 equals the all-pairs sum", "[render][kernel]") {
+  const Model ours = test::heterogeneous_model(12, 3, 0.25, 3);
+  MappingOptions mo;
+  mo.fit_size_mm = 5;
+  const render::Surface s = render::build_surface(procedural_mesh("torus", 0.05), mo, MaterialGeometry::of(ours));
+  RenderMaterial m;
+  m.model = &ours;
+  const render::MaterialEval ev(m);
+  std::vector<Rgbf> E(s.size());
+  for (std::size_t v = 0; v < s.size(); ++v) E[v] = {float(1 + s.pos(v).x), 1.0f, float(0.5 + 0.1 * double(v % 7))};
+  for (int leaf : {1, 8}) {
+    const render::Octree t = render::build_octree(s, leaf);
+    const auto walk = render::reference_walk(s, t, ev, render::make_sources(s, t, E, false), 0.0);
+    const auto all = render::reference_all_pairs(s, ev, E);
+    double worst = 0;
+    for (std::size_t v = 0; v < s.size(); ++v)
+      for (int c = 0; c < 3; ++c) worst = std::max(worst, std::fabs(walk[v][c] - all[v][c]) / (all[v][c] + 1e-30));
+    CHECK(worst < 1e-12);
+  }
+}
+
+TEST_CASE("render kernels: the relighting cache reproduces a direct integration", "[render][kernel]") {
+  const Model ours = test::heterogeneous_model(12, 3, 0.25, 4);
+  MappingOptions mo;
+  mo.fit_size_mm = 6;
+  Renderer r(test::context(), procedural_mesh("knot", 0.03), mo, MaterialGeometry::of(ours));
+  const CameraFrame cam = r.camera({});
+  RenderMaterial m;
+  m.model = &ours;
+  IntegratorOptions o;
+  o.irradiance_weighted = false;  // the cache's node positions are the area centroids
+  auto cache = r.relight_cache(m, o);
+  CHECK(cache->entries() > 0);
+  for (double az : {0.0, 120.0}) {
+    std::vector<Light> L(1);
+    L[0].direction = {std::cos(az * 0.0174533), 0.5, std::sin(az * 0.0174533)};
+    const auto E = r.irradiance(L, cam, 1.5).irradiance;
+    const auto direct = r.integrate(m, E, o, cam, 1.5).exitance;
+    const auto cached = cache->exitance(E);
+    CHECK(relative_rms(cached, direct) < 1e-5);
+  }
+}
