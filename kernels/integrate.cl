@@ -9,21 +9,24 @@
 // MaterialEval (src/render/material.cpp).
 //
 // Defines: KIND (0 ours, 1 SubEdit, 2 measured), W, H, R (sample and window), S (radial knots),
-// TP (NMF terms padded to a multiple of 4; 0 without factors), EDITED (edit maps present),
-// MODE (0: accumulate M, 1: count cut entries, 2: write cut entries for relighting).
+// T (NMF terms; 0 without factors), EDITED (edit maps present), MODE (0: accumulate M, 1: count
+// cut entries, 2: write cut entries for relighting), QUAD (1: a node used whole is evaluated by a
+// 3-point rule over its spread, 0: once at its position), EDGES (1: a node that covers part of the
+// window's edge, where R^_d drops to 0, is descended instead of used whole). Tables hold R, G, B in one float4, so one
+// profile evaluation serves the three channels (src/render/material.hpp).
 
-#if !defined(KIND) || !defined(W) || !defined(H) || !defined(R) || !defined(S) || !defined(TP) || \
-    !defined(EDITED) || !defined(MODE)
-#error "KIND, W, H, R, S, TP, EDITED and MODE must be defined"
+#if !defined(KIND) || !defined(W) || !defined(H) || !defined(R) || !defined(S) || !defined(T) || \
+    !defined(EDITED) || !defined(MODE) || !defined(QUAD) || !defined(EDGES)
+#error "KIND, W, H, R, S, T, EDITED, MODE, QUAD and EDGES must be defined"
 #endif
 
 #define NPIX (W * H)
 #define KWIN ((2 * R + 1) * (2 * R + 1))
 #define WINDOW_SLACK 1e-3f  // pixels: |d| up to R + slack still counts as inside the window
 
-#define MATERIAL_ARGS                                                                                   \
-  __global const float *restrict knots, __global const float *restrict iso, __global const float *restrict F, \
-      __global const float *restrict Ht, __global const float *restrict edits, __global const float4 *restrict window
+#define MATERIAL_ARGS                                                                                      \
+  __global const float *restrict knots, __global const float4 *restrict iso, __global const float4 *restrict F, \
+      __global const float4 *restrict Ht, __global const float *restrict edits, __global const float4 *restrict window
 #define MATERIAL_PASS knots, iso, F, Ht, edits, window
 
 // Reflects a sample coordinate back into [0, n - 1] (the data ends at the sample's edge).
@@ -34,10 +37,10 @@ static float reflect_into(float q, int n) {
   return q > n - 1 ? period - q : q;
 }
 
-// Piecewise-linear interpolation of the S knot values v at radius r (model.hpp RadialKnots::eval).
-static float hat_interp(__global const float* v, __global const float* knots, float r) {
+// Piecewise-linear interpolation of the S knot values v (RGB) at radius r (RadialKnots::eval).
+static float4 hat_interp(__global const float4* v, __global const float* knots, float r) {
   const float last = knots[S - 1];
-  if (r >= last) return r <= last * 1.000001f ? v[S - 1] : 0.0f;
+  if (r >= last) return r <= last * 1.000001f ? v[S - 1] : (float4)(0.0f);
   int s = 0;
   for (int k = 1; k < S - 1; ++k) s += r >= knots[k];
   const float t = (r - knots[s]) / (knots[s + 1] - knots[s]);
@@ -45,40 +48,44 @@ static float hat_interp(__global const float* v, __global const float* knots, fl
 }
 
 #if KIND != 2
-// P^_x(d) of channel c at material point m (eq. 3 with the edit maps of DESIGN §1.4):
-// a / s^2 G_m(|d / s|) (f_m . h_{m + d / s}), h bilinear; SubEdit: a / s^2 (sqrt-interpolated G)^2.
-static float profile(int c, int m, float2 d, MATERIAL_ARGS) {
-#if EDITED
-  const float a = edits[m * 8 + c], inv_s = edits[m * 8 + 4 + c];
-#else
-  const float a = 1.0f, inv_s = 1.0f;
-#endif
-  const float2 e = d * inv_s;
-  if (fabs(e.x) > R + WINDOW_SLACK || fabs(e.y) > R + WINDOW_SLACK) return 0.0f;
-  const float g = hat_interp(iso + (c * NPIX + m) * S, knots, length(e));
-  const float scale = a * inv_s * inv_s;
+// P^_x(e) for all channels at material point m, e already divided by the range scale (eq. 3):
+// G_m(|e|) (f_m . h_{m + e}), h bilinear; SubEdit: (sqrt-interpolated G)^2. No albedo scale.
+static float4 profile_unscaled(int m, float2 e, MATERIAL_ARGS) {
+  if (fabs(e.x) > R + WINDOW_SLACK || fabs(e.y) > R + WINDOW_SLACK) return (float4)(0.0f);
+  const float4 g = hat_interp(iso + m * S, knots, length(e));
 #if KIND == 1
-  return scale * g * g;
-#elif TP == 0
-  return scale * fmax(g, 0.0f);
+  return g * g;
+#elif T == 0
+  return fmax(g, (float4)(0.0f));
 #else
   const int x = m % W, y = m / W;
   const float qx = reflect_into(x + e.x, W), qy = reflect_into(y + e.y, H);
   const int x0 = (int)floor(qx), y0 = (int)floor(qy);
   const float tx = qx - x0, ty = qy - y0;
   const int x1 = min(x0 + 1, W - 1), y1 = min(y0 + 1, H - 1);
-  __global const float* h00 = Ht + (c * NPIX + y0 * W + x0) * TP;
-  __global const float* h10 = Ht + (c * NPIX + y0 * W + x1) * TP;
-  __global const float* h01 = Ht + (c * NPIX + y1 * W + x0) * TP;
-  __global const float* h11 = Ht + (c * NPIX + y1 * W + x1) * TP;
-  __global const float* f = F + (c * NPIX + m) * TP;
+  __global const float4* h00 = Ht + (y0 * W + x0) * T;
+  __global const float4* h10 = Ht + (y0 * W + x1) * T;
+  __global const float4* h01 = Ht + (y1 * W + x0) * T;
+  __global const float4* h11 = Ht + (y1 * W + x1) * T;
+  __global const float4* f = F + m * T;
   const float w00 = (1 - tx) * (1 - ty), w10 = tx * (1 - ty), w01 = (1 - tx) * ty, w11 = tx * ty;
   float4 acc = (float4)(0.0f);
-  for (int v = 0; v < TP / 4; ++v) {
-    const float4 h = w00 * vload4(v, h00) + w10 * vload4(v, h10) + w01 * vload4(v, h01) + w11 * vload4(v, h11);
-    acc = fma(vload4(v, f), h, acc);
-  }
-  return scale * fmax(g, 0.0f) * (acc.x + acc.y + acc.z + acc.w);
+  for (int t = 0; t < T; ++t) acc = fma(f[t], w00 * h00[t] + w10 * h10[t] + w01 * h01[t] + w11 * h11[t], acc);
+  return fmax(g, (float4)(0.0f)) * acc;
+#endif
+}
+
+// P^_x(d) with the edit maps of DESIGN §1.4: a / s^2 P_x(d / s), per channel.
+static float4 profile(int m, float2 d, MATERIAL_ARGS) {
+#if EDITED
+  const float4 a = vload4(0, edits + m * 8), inv_s = vload4(1, edits + m * 8);
+  if (inv_s.x == inv_s.y && inv_s.y == inv_s.z)  // one range scale for all channels: one lookup
+    return a * inv_s.x * inv_s.x * profile_unscaled(m, d * inv_s.x, MATERIAL_PASS);
+  const float4 pr = profile_unscaled(m, d * inv_s.x, MATERIAL_PASS), pg = profile_unscaled(m, d * inv_s.y, MATERIAL_PASS),
+               pb = profile_unscaled(m, d * inv_s.z, MATERIAL_PASS);
+  return a * inv_s * inv_s * (float4)(pr.x, pg.y, pb.z, 0.0f);
+#else
+  return profile_unscaled(m, d, MATERIAL_PASS);
 #endif
 }
 #else
@@ -105,10 +112,8 @@ static float3 pair_rd(int ms, float2 ds, int mo, float2 dq, MATERIAL_ARGS) {
 #if KIND == 2
   return 0.5f * (measured(ms, ds, MATERIAL_PASS) + measured(mo, dq, MATERIAL_PASS)).xyz;
 #else
-  float r[3];
-  for (int c = 0; c < 3; ++c)
-    r[c] = sqrt(fmax(profile(c, ms, ds, MATERIAL_PASS), 0.0f) * fmax(profile(c, mo, dq, MATERIAL_PASS), 0.0f));
-  return (float3)(r[0], r[1], r[2]);
+  const float4 ps = profile(ms, ds, MATERIAL_PASS), pq = profile(mo, dq, MATERIAL_PASS);
+  return sqrt(fmax(ps, (float4)(0.0f)) * fmax(pq, (float4)(0.0f))).xyz;
 #endif
 }
 
@@ -123,6 +128,52 @@ static float2 plane_offset(float3 t, float3 b, float3 delta, float inv_pitch) {
   return p * (ld / lp * inv_pitch);
 }
 
+// Whether a node of radius rho (pixels) at offset d (pixels) from material point m covers part of
+// the window's edge |d_x| = R s or |d_y| = R s (s: range scales), where R^_d jumps to 0: one value
+// at the node's position would stand for members on both sides of the jump.
+static bool straddles_edge(int m, float2 d, float rho, __global const float* edits) {
+#if EDITED
+  const float4 inv = vload4(1, edits + m * 8);
+  const float lo = R / fmax(fmax(inv.x, inv.y), inv.z), hi = R / fmin(fmin(inv.x, inv.y), inv.z);
+#else
+  const float lo = R, hi = R;
+#endif
+  const float ax = fabs(d.x), ay = fabs(d.y);
+  return (ax > lo - rho && ax < hi + rho && ay < hi + rho) || (ay > lo - rho && ay < hi + rho && ax < hi + rho);
+}
+
+// R^_d of a node used whole (position np, covariance c0 = xx yy zz, c1 = xy xz yz) to the query at
+// po: once at np, or with QUAD the 3-point rule along the direction u to the query, 2/3 R(c) +
+// 1/6 (R(c + h u) + R(c - h u)), h = sqrt(3 u.C.u), c = np - u tr(C_perp) / (2 r): second order in
+// the node's size (src/render/reference.cpp node_weight is the reference).
+static float3 node_rd(int rep, float3 np, float4 c0, float4 c1, float3 po, float3 to, float3 bo, int mo,
+                      float inv_pitch, __global const float4* vt, __global const float4* vb,
+                      __global const int* vmat, MATERIAL_ARGS) {
+  const int ms = vmat[rep];
+  const float3 ts = vt[rep].xyz, bs = vb[rep].xyz;
+#if QUAD
+  const float3 d = po - np;
+  const float r = length(d);
+  const float3 u = d / r;
+  const float var_r = u.x * u.x * c0.x + u.y * u.y * c0.y + u.z * u.z * c0.z +
+                      2.0f * (u.x * u.y * c1.x + u.x * u.z * c1.y + u.y * u.z * c1.z);
+  const float var_t = fmax(0.0f, c0.x + c0.y + c0.z - var_r);
+  const float h = fmin(sqrt(3.0f * fmax(var_r, 0.0f)), 0.5f * r);
+  const float3 c = np - u * fmin(var_t / (2.0f * r), 0.25f * r);
+  float3 w = (float3)(0.0f);
+  for (int k = 0; k < 3; ++k) {
+    const float3 p = c + u * (k == 0 ? 0.0f : (k == 1 ? h : -h));
+    const float3 dd = po - p;
+    w += (k == 0 ? 2.0f / 3.0f : 1.0f / 6.0f) *
+         pair_rd(ms, plane_offset(ts, bs, dd, inv_pitch), mo, plane_offset(to, bo, -dd, inv_pitch), MATERIAL_PASS);
+  }
+  return w;
+#else
+  const float3 dd = po - np;
+  return pair_rd(ms, plane_offset(ts, bs, dd, inv_pitch), mo, plane_offset(to, bo, -dd, inv_pitch), MATERIAL_PASS);
+#endif
+}
+
 __kernel void integrate(const int n, const int n_nodes, __global const float4* restrict vpos,
                         __global const float4* restrict vt, __global const float4* restrict vb,
                         __global const int* restrict vmat,
@@ -131,8 +182,8 @@ __kernel void integrate(const int n, const int n_nodes, __global const float4* r
                         __global const int4* restrict node_info, const float eps, const float support2,
                         const float inv_pitch, MATERIAL_ARGS, __global float4* restrict out_m,
                         __global int* restrict out_count, __global const int* restrict offsets,
-                        __global uint4* restrict out_entries) {
-  const int o = get_global_id(0);
+                        __global uint4* restrict out_entries, const int stride) {
+  const int o = get_global_id(0) * stride;  // stride > 1: a subset of the queries (benchmarks)
   if (o >= n) return;
   const float3 po = vpos[o].xyz;
   const float3 to = vt[o].xyz, bo = vb[o].xyz;
@@ -152,19 +203,27 @@ __kernel void integrate(const int n, const int n_nodes, __global const float4* r
       nd = info.x;
       continue;
     }
-    const float3 np = node_pos[nd].xyz;
+    const float3 np = node_pos[3 * nd].xyz;
     const float3 dn = po - np;
-    if (gap2 > 0.0f && lo.w < eps * dot(dn, dn)) {  // used whole
+    bool whole = gap2 > 0.0f && lo.w < eps * dot(dn, dn);
+#if EDGES
+    if (whole) {
+      const float rho = 0.5f * length(hi.xyz - lo.xyz) * inv_pitch;
+      whole = !straddles_edge(vmat[info.w], plane_offset(vt[info.w].xyz, vb[info.w].xyz, dn, inv_pitch), rho, edits) &&
+              !straddles_edge(mo, plane_offset(to, bo, -dn, inv_pitch), rho, edits);
+    }
+#endif
+    if (whole) {  // used whole
 #if MODE != 1
-      const float3 w = pair_rd(vmat[info.w], plane_offset(vt[info.w].xyz, vb[info.w].xyz, dn, inv_pitch), mo,
-                               plane_offset(to, bo, -dn, inv_pitch), MATERIAL_PASS);
+      const float3 w = node_rd(info.w, np, node_pos[3 * nd + 1], node_pos[3 * nd + 2], po, to, bo, mo, inv_pitch, vt,
+                               vb, vmat, MATERIAL_PASS);
 #endif
 #if MODE == 0
       acc += w * vsrc[n + nd].xyz;
 #elif MODE == 2
       out_entries[slot++] = (uint4)(as_uint(w.x), as_uint(w.y), as_uint(w.z), (uint)(n + nd));
 #endif
-      ++count;
+      count += MODE == 1 ? 1 : (QUAD ? 3 : 1);  // MODE 1 counts cut entries, the others evaluations
       nd = info.x;
       continue;
     }

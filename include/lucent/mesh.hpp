@@ -69,6 +69,11 @@ MeshCleanReport clean_mesh(Mesh& mesh, const MeshCleanOptions& options = {}, con
 /// Area-weighted vertex normals over vertices that share a position (normalised).
 std::vector<Vec3f> vertex_normals(const Mesh& mesh);
 
+/// The mesh reduced to about `fraction` of its triangles (meshoptimizer's edge-collapse
+/// simplifier, at most 2% of the object's size of geometric error), cleaned; attributes of the
+/// kept vertices are kept. fraction in (0, 1].
+Mesh simplify_mesh(const Mesh& mesh, double fraction);
+
 /// Built-in procedural meshes (unit-sized, with UVs), so demos and tests need no files:
 /// "knot" (a (2,3) torus-knot tube: thin parts, self-shadowing), "torus", "sphere", and
 /// "patch" (a flat square grid in the z = 0 plane, normal +z). `detail` scales the tessellation

@@ -130,14 +130,25 @@ enum class Integrator {
 struct IntegratorOptions {
   Integrator method = Integrator::Hierarchical;
   /// A node is used whole when the query is outside it and area / dist^2 < epsilon.
-  double epsilon = 0.25;
+  double epsilon = 0.1;
   int leaf_size = 8;          ///< vertices per octree leaf
+  /// A node used whole is evaluated by a 3-point rule along the direction to the query over the
+  /// node's spread (its covariance): second-order accurate, 3 evaluations; false: once at its
+  /// position (Jensen & Buhler's original).
+  bool node_quadrature = false;
+  /// A node that covers part of the window's edge (|d_x| or |d_y| = R x range scale in the sample
+  /// plane of its representative or of the query), where R^_d jumps to 0, is descended rather
+  /// than used whole: one value would stand for members on both sides of the jump.
+  bool window_edges = false;
   /// Node position for the whole-node evaluation: irradiance-weighted (Jensen & Buhler) or
   /// area-weighted (light-independent, what the relighting cache needs).
   bool irradiance_weighted = true;
   /// Radiance L = M / pi times F_t(theta_o) / Fbar_t (the exit Fresnel of eq. 1, normalised so
   /// that the exitance M is kept); false: L = M / pi.
   bool exit_fresnel = true;
+  /// 1: every vertex; k > 1: only every k-th vertex in octree order is integrated (the others get
+  /// 0): benchmarks time the brute force on a subset.
+  int query_stride = 1;
 };
 
 /// Refractive index used when a scene gives none (the acquisition's default materials).

@@ -38,6 +38,10 @@ struct DeviceTables {
   }
 };
 
+std::string quad_define(const IntegratorOptions& o) {
+  return std::string(o.node_quadrature ? " -DQUAD=1" : " -DQUAD=0") + (o.window_edges ? " -DEDGES=1" : " -DEDGES=0");
+}
+
 void check_geometry(const render::Surface& s, const RenderMaterial& m) {
   const MaterialGeometry g = render::checked_geometry(m), h = s.geometry;
   if (g.width != h.width || g.height != h.height || g.radius != h.radius || g.pitch_mm != h.pitch_mm)
@@ -54,7 +58,11 @@ void upload_sources(cl::Runtime& rt, const render::Sources& src, cl::Buffer& vsr
   s.reserve((src.vertex.size() + src.node.size()) * 4);
   for (const auto& v : src.vertex) s.insert(s.end(), {float(v[0]), float(v[1]), float(v[2]), 0.0f});
   for (const auto& v : src.node) s.insert(s.end(), {float(v[0]), float(v[1]), float(v[2]), 0.0f});
-  for (const Vec3& q : src.pos) push4(p, q, 0.0f);
+  for (std::size_t i = 0; i < src.pos.size(); ++i) {  // position, covariance xx yy zz, xy xz yz
+    const auto& c = src.cov[i];
+    push4(p, src.pos[i], 0.0f);
+    p.insert(p.end(), {float(c[0]), float(c[1]), float(c[2]), 0.0f, float(c[3]), float(c[4]), float(c[5]), 0.0f});
+  }
   if (vsrc.bytes() != s.size() * 4) vsrc = rt.alloc(s.size() * 4, CL_MEM_READ_ONLY);
   if (npos.bytes() != p.size() * 4) npos = rt.alloc(p.size() * 4, CL_MEM_READ_ONLY);
   rt.write(vsrc, s.data(), s.size() * 4);
@@ -101,6 +109,7 @@ Pass2Result Renderer::integrate(const RenderMaterial& material, const std::vecto
   if (E.size() != s.size()) throw InputError("", "irradiance", "one value per vertex expected");
   if (!(o.epsilon >= 0) || !std::isfinite(o.epsilon)) throw InputError("", "epsilon", "must be finite and >= 0");
   if (o.leaf_size < 1 || o.leaf_size > 64) throw InputError("", "leaf_size", "must lie in 1 .. 64");
+  if (o.query_stride < 1) throw InputError("", "query_stride", "must be >= 1");
   Pass2Result r;
   auto t0 = std::chrono::steady_clock::now();
   const bool had = im.octree && im.leaf_size == o.leaf_size;
@@ -117,12 +126,15 @@ Pass2Result Renderer::integrate(const RenderMaterial& material, const std::vecto
   upload_sources(rt, src, vsrc, npos);
   const int n = int(s.size());
   cl::Buffer out = rt.alloc(std::size_t(n) * 16), counts = rt.alloc(std::size_t(n) * 4), dummy = rt.alloc(16);
-  cl::Kernel k = rt.kernel("integrate.cl", "integrate", dt.host.defines + " -DMODE=0");
+  cl::Kernel k = rt.kernel("integrate.cl", "integrate", dt.host.defines + quad_define(o) + " -DMODE=0");
   const double sup = render::support_mm(s, eval);
   k.args(n, int(t.nodes.size()), im.vpos, im.vt, im.vb, im.vmat, vsrc, im.node_lo, im.node_hi, npos, im.node_info,
          float(brute ? 0.0 : o.epsilon), float(sup * sup), float(1 / s.geometry.pitch_mm), dt.knots, dt.iso, dt.F,
-         dt.Ht, dt.edits, dt.window, out, counts, dummy, dummy);
-  rt.launch(k, cl::round_up(std::size_t(n), im.local_size()), im.local_size());
+         dt.Ht, dt.edits, dt.window, out, counts, dummy, dummy, o.query_stride);
+  rt.fill_zero(out);
+  rt.fill_zero(counts);
+  const std::size_t queries = (std::size_t(n) + std::size_t(o.query_stride) - 1) / std::size_t(o.query_stride);
+  rt.launch(k, cl::round_up(queries, im.local_size()), im.local_size());
   std::vector<float> m(std::size_t(n) * 4);
   std::vector<int> cnt(n);
   rt.read(out, m);
@@ -160,7 +172,8 @@ std::vector<std::array<double, 3>> Renderer::integrate_reference(const RenderMat
   const render::MaterialEval eval(material);
   const bool brute = o.method == Integrator::BruteForce;
   const render::Sources src = render::make_sources(im.surface, *im.octree, E, o.irradiance_weighted && !brute);
-  return render::reference_walk(im.surface, *im.octree, eval, src, brute ? 0.0 : o.epsilon);
+  return render::reference_walk(im.surface, *im.octree, eval, src, brute ? 0.0 : o.epsilon, o.node_quadrature,
+                                o.window_edges);
 }
 
 // ---- relighting ----------------------------------------------------------------------------------
@@ -204,9 +217,9 @@ std::unique_ptr<RelightCache> Renderer::relight_cache(const RenderMaterial& mate
   auto set = [&](cl::Kernel& k, const cl::Buffer& out_count, const cl::Buffer& offs, const cl::Buffer& ent) {
     k.args(n, int(t.nodes.size()), im.vpos, im.vt, im.vb, im.vmat, c->vsrc, im.node_lo, im.node_hi, c->npos,
            im.node_info, eps, float(sup * sup), float(1 / im.surface.geometry.pitch_mm), dt.knots, dt.iso, dt.F,
-           dt.Ht, dt.edits, dt.window, dummy, out_count, offs, ent);
+           dt.Ht, dt.edits, dt.window, dummy, out_count, offs, ent, 1);
   };
-  cl::Kernel kc = rt.kernel("integrate.cl", "integrate", dt.host.defines + " -DMODE=1");
+  cl::Kernel kc = rt.kernel("integrate.cl", "integrate", dt.host.defines + quad_define(o) + " -DMODE=1");
   set(kc, counts, dummy, dummy);
   rt.launch(kc, global, local);
   std::vector<int> cnt(n);
@@ -222,10 +235,10 @@ std::unique_ptr<RelightCache> Renderer::relight_cache(const RenderMaterial& mate
   c->count = total;
   c->offsets = rt.upload(offs, CL_MEM_READ_ONLY);
   c->entries = rt.alloc(std::max<std::size_t>(16, total * 16));
-  cl::Kernel kw = rt.kernel("integrate.cl", "integrate", dt.host.defines + " -DMODE=2");
+  cl::Kernel kw = rt.kernel("integrate.cl", "integrate", dt.host.defines + quad_define(o) + " -DMODE=2");
   set(kw, dummy, c->offsets, c->entries);
   rt.launch(kw, global, local);
-  c->apply = rt.kernel("integrate.cl", "apply_cut", dt.host.defines + " -DMODE=0");
+  c->apply = rt.kernel("integrate.cl", "apply_cut", dt.host.defines + quad_define(o) + " -DMODE=0");
   c->out = rt.alloc(std::size_t(n) * 16);
   rt.finish();
   c->build_s = seconds_since(t0);
@@ -264,7 +277,7 @@ std::vector<Rgbf> render::device_pairs(const Context& ctx, const RenderMaterial&
   }
   cl::Buffer bms = rt.upload(ms), bmo = rt.upload(mo), bds = rt.upload(ds), bdq = rt.upload(dq);
   cl::Buffer out = rt.alloc(std::size_t(n) * 16);
-  cl::Kernel k = rt.kernel("integrate.cl", "eval_pairs", dt.host.defines + " -DMODE=0");
+  cl::Kernel k = rt.kernel("integrate.cl", "eval_pairs", dt.host.defines + " -DQUAD=0 -DEDGES=0 -DMODE=0");
   k.args(n, bms, bds, bmo, bdq, dt.knots, dt.iso, dt.F, dt.Ht, dt.edits, dt.window, out);
   rt.launch(k, cl::round_up(std::size_t(n), 64), 64);
   std::vector<float> v(std::size_t(n) * 4);

@@ -96,6 +96,21 @@ double MaterialEval::measured(int c, int m, double dx, double dy) const {
   return v;
 }
 
+bool MaterialEval::straddles_edge(int m, double dx, double dy, double rho) const {
+  double lo = R_, hi = R_;
+  if (model_ && !model_->edits.identity()) {
+    double smin = 1e300, smax = 0;
+    for (int c = 0; c < kChannels; ++c) {
+      // The kernel stores 1 / s in float; the band edges follow from it.
+      const double s = 1.0 / double(1.0f / model_->edits.range(c, m));
+      smin = std::min(smin, s), smax = std::max(smax, s);
+    }
+    lo = R_ * smin, hi = R_ * smax;
+  }
+  const double ax = std::fabs(dx), ay = std::fabs(dy);
+  return (ax > lo - rho && ax < hi + rho && ay < hi + rho) || (ay > lo - rho && ay < hi + rho && ax < hi + rho);
+}
+
 std::array<double, 3> MaterialEval::pair(int mi, double dix, double diy, int mo, double dox, double doy) const {
   std::array<double, 3> r{};
   for (int c = 0; c < kChannels; ++c) {
@@ -117,8 +132,11 @@ MaterialTables pack_material(const RenderMaterial& mat) {
   const MaterialGeometry g = checked_geometry(mat);
   MaterialTables t;
   const int N = g.width * g.height;
-  int S = 2, TP = 4;
+  int S = 2, T = 0;
   bool edited = false;
+  // Channels R, G, B share a float4 (the fourth lane 0), so the kernel evaluates a profile for all
+  // three at once.
+  auto put = [](std::vector<float>& v, std::size_t at, int c, float x) { v[at * 4 + std::size_t(c)] = x; };
   if (mat.sample) {
     t.kind = MaterialKind::Measured;
     const Sample& s = *mat.sample;
@@ -126,27 +144,30 @@ MaterialTables pack_material(const RenderMaterial& mat) {
     t.window.assign(std::size_t(N) * K * 4, 0.0f);
     for (int c = 0; c < kChannels; ++c)
       for (int i = 0; i < N; ++i)
-        for (int k = 0; k < K; ++k) t.window[(std::size_t(i) * K + k) * 4 + c] = s.at(c, i, k);
+        for (int k = 0; k < K; ++k) put(t.window, std::size_t(i) * K + k, c, s.at(c, i, k));
     t.knots = {0.0f, 1.0f};
   } else {
     const Model& md = *mat.model;
     t.kind = md.kind() == ModelKind::SubEdit ? MaterialKind::SubEdit : MaterialKind::Ours;
     S = md.knot_count();
     t.knots = md.knots().radii();
-    t.iso = md.iso_values();
-    if (t.kind == MaterialKind::SubEdit)
-      for (auto& v : t.iso) v = std::sqrt(std::max(0.0f, v));  // SubEdit interpolates sqrt P (model.hpp)
-    const int T = t.kind == MaterialKind::Ours ? md.terms() : 0;
-    TP = std::max(4, (T + 3) / 4 * 4);
+    t.iso.assign(std::size_t(N) * S * 4, 0.0f);
+    for (int c = 0; c < kChannels; ++c)
+      for (int i = 0; i < N; ++i)
+        for (int k = 0; k < S; ++k) {
+          const float v = md.iso(c, i)[k];  // SubEdit interpolates sqrt P (model.hpp)
+          put(t.iso, std::size_t(i) * S + k, c, t.kind == MaterialKind::SubEdit ? std::sqrt(std::max(0.0f, v)) : v);
+        }
+    T = t.kind == MaterialKind::Ours ? md.terms() : 0;
     if (T > 0) {
-      t.F.assign(std::size_t(kChannels) * N * TP, 0.0f);
-      t.Ht.assign(std::size_t(kChannels) * N * TP, 0.0f);
+      t.F.assign(std::size_t(N) * T * 4, 0.0f);
+      t.Ht.assign(std::size_t(N) * T * 4, 0.0f);
       for (int c = 0; c < kChannels; ++c) {
         const Factors& f = md.factors(c);
         for (int i = 0; i < N; ++i)
           for (int k = 0; k < T; ++k) {
-            t.F[(std::size_t(c) * N + i) * TP + k] = f.f(i, k);
-            t.Ht[(std::size_t(c) * N + i) * TP + k] = f.h(k, i);
+            put(t.F, std::size_t(i) * T + k, c, f.f(i, k));
+            put(t.Ht, std::size_t(i) * T + k, c, f.h(k, i));
           }
       }
     }
@@ -159,11 +180,10 @@ MaterialTables pack_material(const RenderMaterial& mat) {
           t.edits[std::size_t(i) * 8 + 4 + c] = 1.0f / md.edits.range(c, i);
         }
     }
-    if (T == 0) TP = 0;
   }
   t.defines = "-DKIND=" + std::to_string(int(t.kind)) + " -DW=" + std::to_string(g.width) +
               " -DH=" + std::to_string(g.height) + " -DR=" + std::to_string(g.radius) + " -DS=" + std::to_string(S) +
-              " -DTP=" + std::to_string(TP) + " -DEDITED=" + std::to_string(edited ? 1 : 0);
+              " -DT=" + std::to_string(T) + " -DEDITED=" + std::to_string(edited ? 1 : 0);
   return t;
 }
 

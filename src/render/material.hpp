@@ -33,6 +33,9 @@ class MaterialEval {
   double measured(int c, int m, double dx, double dy) const;
   /// Largest |d| (pixels) with a non-zero R^_d: R sqrt(2) times the largest range scale.
   double support_pixels() const { return support_px_; }
+  /// Whether a node of radius rho (pixels) at offset d from material point m covers part of the
+  /// window's edge (|d_x| or |d_y| = R x range scale), where R^_d jumps to 0 (integrate.cl).
+  bool straddles_edge(int m, double dx, double dy, double rho) const;
 
  private:
   double reflect(double q, int n) const;
@@ -44,15 +47,16 @@ class MaterialEval {
 };
 
 /// Device tables of one material and the -D defines of its integrate.cl build.
+/// Per-channel values are float4 (R, G, B, 0), so the kernel evaluates all channels at once.
 struct MaterialTables {
   MaterialKind kind = MaterialKind::Ours;
-  std::string defines;       ///< KIND, W, H, R, S, TP, EDITED
+  std::string defines;       ///< KIND, W, H, R, S, T, EDITED
   std::vector<float> knots;  ///< S radii (pixels)
-  std::vector<float> iso;    ///< [c][m][S]: knot values (SubEdit: their square roots)
-  std::vector<float> F;      ///< [c][m][TP], T padded with zeros to TP (a multiple of 4)
-  std::vector<float> Ht;     ///< [c][m][TP]: H transposed, so a bilinear tap reads TP contiguous floats
+  std::vector<float> iso;    ///< [m][S] float4: knot values (SubEdit: their square roots)
+  std::vector<float> F;      ///< [m][T] float4: f_m
+  std::vector<float> Ht;     ///< [m][T] float4: h_m (H transposed, a bilinear tap reads T contiguous float4)
   std::vector<float> edits;  ///< [m][8]: albedo scale R G B, 1/range scale R G B, 0, 0 (EDITED only)
-  std::vector<float> window; ///< measured: [m][k][4] R_d RGB + 0
+  std::vector<float> window; ///< measured: [m][k] float4 R_d
   std::size_t bytes() const;
 };
 

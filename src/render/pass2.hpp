@@ -19,6 +19,7 @@ struct Sources {
   std::vector<Rgbd> vertex;  ///< A_j E_j per sorted vertex
   std::vector<Rgbd> node;    ///< sum of A_j E_j over each node's vertices
   std::vector<Vec3> pos;     ///< per node: irradiance-weighted position (or the area centroid)
+  std::vector<std::array<double, 6>> cov;  ///< per node: the same weights' covariance xx yy zz xy xz yz (mm^2)
 };
 
 /// Sources of one frame. Node sums come from prefix sums in double over the sorted vertices.
@@ -33,13 +34,21 @@ void plane_offset(Vec3 t, Vec3 b, Vec3 delta, double inv_pitch, double* dx, doub
 /// R^_d from a source at `pos` with vertex `rep`'s material point and frame, to vertex `o`.
 Rgbd pair_weight(const Surface& s, const MaterialEval& m, std::uint32_t rep, Vec3 pos, std::uint32_t o);
 
+/// A node used whole, seen from vertex o: one evaluation at its position, or (quadrature) the
+/// 3-point rule along the direction to o over the node's spread: 2/3 R(c') + 1/6 (R(c' + h u) +
+/// R(c' - h u)), h = sqrt(3 u.C.u), c' = c - u tr(C_perp) / (2 r) (the lateral spread lengthens
+/// the mean distance), exact to second order in the node's size. *evals counts the evaluations.
+Rgbd node_weight(const Surface& s, const MaterialEval& m, std::uint32_t rep, Vec3 pos, const std::array<double, 6>& cov,
+                 std::uint32_t o, bool quadrature, std::size_t* evals);
+
 /// Support radius (mm) of a material on this surface.
 double support_mm(const Surface& s, const MaterialEval& m);
 
 /// The octree walk of integrate.cl in double: exitance per vertex (vertex order of the surface);
 /// *evaluations gets the number of R^_d evaluations. epsilon = 0 is every pair in support.
 std::vector<Rgbd> reference_walk(const Surface& s, const Octree& t, const MaterialEval& m, const Sources& src,
-                                 double epsilon, std::size_t* evaluations = nullptr);
+                                 double epsilon, bool quadrature, bool window_edges = false,
+                                 std::size_t* evaluations = nullptr);
 
 /// Every vertex pair within the support, without the octree (the walk's own reference).
 std::vector<Rgbd> reference_all_pairs(const Surface& s, const MaterialEval& m, const std::vector<Rgbf>& irradiance);

@@ -10,31 +10,49 @@ Sources make_sources(const Surface& s, const Octree& t, const std::vector<Rgbf>&
   const std::size_t n = s.size();
   Sources src;
   src.vertex.resize(n);
+  // Prefix sums over the sorted vertices of A E, and of the first and second moments of the
+  // positions weighted by area and by the luminance of A E.
+  struct Moments {
+    double w = 0;
+    Vec3 p;
+    std::array<double, 6> pp{};
+  };
+  auto add = [](const Moments& m, double w, Vec3 p) {
+    Moments r = m;
+    r.w += w;
+    r.p += p * w;
+    const double q[6] = {p.x * p.x, p.y * p.y, p.z * p.z, p.x * p.y, p.x * p.z, p.y * p.z};
+    for (int k = 0; k < 6; ++k) r.pp[k] += w * q[k];
+    return r;
+  };
   std::vector<Rgbd> prefix(n + 1, Rgbd{0, 0, 0});
-  std::vector<Vec3> wpos(n + 1);
-  std::vector<double> wsum(n + 1, 0.0);
+  std::vector<Moments> by_area(n + 1), by_light(n + 1);
   for (std::size_t k = 0; k < n; ++k) {
     const std::uint32_t v = t.order[k];
     const double a = s.area[v];
     Rgbd ae{a * E[v][0], a * E[v][1], a * E[v][2]};
     src.vertex[k] = ae;
-    const double lum = 0.2126 * ae[0] + 0.7152 * ae[1] + 0.0722 * ae[2];
     for (int c = 0; c < 3; ++c) prefix[k + 1][c] = prefix[k][c] + ae[c];
-    wpos[k + 1] = wpos[k] + s.pos(v) * lum;
-    wsum[k + 1] = wsum[k] + lum;
+    by_area[k + 1] = add(by_area[k], a, s.pos(v));
+    by_light[k + 1] = add(by_light[k], 0.2126 * ae[0] + 0.7152 * ae[1] + 0.0722 * ae[2], s.pos(v));
   }
   src.node.resize(t.nodes.size());
   src.pos.resize(t.nodes.size());
+  src.cov.resize(t.nodes.size());
+  const double lit_floor = 1e-12 * std::max(by_light[n].w, 1e-300);
   for (std::size_t i = 0; i < t.nodes.size(); ++i) {
     const Octree::Node& nd = t.nodes[i];
     for (int c = 0; c < 3; ++c) src.node[i][c] = prefix[nd.end][c] - prefix[nd.begin][c];
-    const double w = wsum[nd.end] - wsum[nd.begin];
-    src.pos[i] = nd.centroid;
     // Jensen & Buhler place a node at its irradiance-weighted position; only where light falls.
-    if (irradiance_weighted && w > 1e-12 * std::max(wsum[n], 1e-300)) {
-      const Vec3 p = (wpos[nd.end] - wpos[nd.begin]) * (1 / w);
-      if (nd.box.dist2(p) == 0) src.pos[i] = p;  // rounding could leave the box: keep the centroid
-    }
+    const bool lit = irradiance_weighted && by_light[nd.end].w - by_light[nd.begin].w > lit_floor;
+    const std::vector<Moments>& mm = lit ? by_light : by_area;
+    const double w = mm[nd.end].w - mm[nd.begin].w;
+    Vec3 c = w > 0 ? (mm[nd.end].p - mm[nd.begin].p) * (1 / w) : nd.centroid;
+    if (nd.box.dist2(c) > 0) c = nd.centroid;  // rounding could leave the box
+    src.pos[i] = c;
+    const double cc[6] = {c.x * c.x, c.y * c.y, c.z * c.z, c.x * c.y, c.x * c.z, c.y * c.z};
+    for (int k = 0; k < 6; ++k) src.cov[i][k] = w > 0 ? (mm[nd.end].pp[k] - mm[nd.begin].pp[k]) / w - cc[k] : 0.0;
+    for (int k = 0; k < 3; ++k) src.cov[i][k] = std::max(0.0, src.cov[i][k]);
   }
   return src;
 }
@@ -61,12 +79,34 @@ Rgbd pair_weight(const Surface& s, const MaterialEval& m, std::uint32_t rep, Vec
   return m.pair(s.material[rep], sx, sy, s.material[o], ox, oy);
 }
 
+Rgbd node_weight(const Surface& s, const MaterialEval& m, std::uint32_t rep, Vec3 pos, const std::array<double, 6>& C,
+                 std::uint32_t o, bool quadrature, std::size_t* evals) {
+  if (!quadrature) {
+    ++*evals;
+    return pair_weight(s, m, rep, pos, o);
+  }
+  const Vec3 d = s.pos(o) - pos;
+  const double r = length(d);
+  const Vec3 u = d * (1 / r);
+  const double var_r = u.x * u.x * C[0] + u.y * u.y * C[1] + u.z * u.z * C[2] +
+                       2 * (u.x * u.y * C[3] + u.x * u.z * C[4] + u.y * u.z * C[5]);
+  const double var_t = std::max(0.0, C[0] + C[1] + C[2] - var_r);
+  const double h = std::min(std::sqrt(3 * std::max(var_r, 0.0)), 0.5 * r);
+  const Vec3 c = pos - u * std::min(var_t / (2 * r), 0.25 * r);
+  const Rgbd w0 = pair_weight(s, m, rep, c, o), w1 = pair_weight(s, m, rep, c + u * h, o),
+             w2 = pair_weight(s, m, rep, c - u * h, o);
+  *evals += 3;
+  Rgbd w;
+  for (int k = 0; k < 3; ++k) w[k] = (2.0 / 3.0) * w0[k] + (1.0 / 6.0) * (w1[k] + w2[k]);
+  return w;
+}
+
 double support_mm(const Surface& s, const MaterialEval& m) {
   return m.support_pixels() * s.geometry.pitch_mm * (1 + 1e-5) + 1e-9;
 }
 
 std::vector<Rgbd> reference_walk(const Surface& s, const Octree& t, const MaterialEval& m, const Sources& src,
-                                 double eps, std::size_t* evaluations) {
+                                 double eps, bool quadrature, bool window_edges, std::size_t* evaluations) {
   const std::size_t n = s.size();
   const double sup = support_mm(s, m), sup2 = sup * sup;
   std::vector<Rgbd> out(n, Rgbd{0, 0, 0});
@@ -77,7 +117,6 @@ std::vector<Rgbd> reference_walk(const Surface& s, const Octree& t, const Materi
     Rgbd acc{0, 0, 0};
     auto add = [&](const Rgbd& w, const Rgbd& strength) {
       for (int c = 0; c < 3; ++c) acc[c] += w[c] * strength[c];
-      ++evals;
     };
     int nd = 0;
     while (nd < int(t.nodes.size())) {
@@ -88,8 +127,17 @@ std::vector<Rgbd> reference_walk(const Surface& s, const Octree& t, const Materi
         continue;
       }
       const Vec3 dn = po - src.pos[nd];
-      if (gap2 > 0 && node.area < eps * dot(dn, dn)) {
-        add(pair_weight(s, m, t.order[node.rep], src.pos[nd], o), src.node[nd]);
+      bool whole = gap2 > 0 && node.area < eps * dot(dn, dn);
+      if (whole && window_edges) {
+        const double inv_pitch = 1 / s.geometry.pitch_mm, rho = 0.5 * length(node.box.extent()) * inv_pitch;
+        const std::uint32_t rep = t.order[node.rep];
+        double sx, sy, qx, qy;
+        plane_offset(s.tangent[rep], s.bitangent[rep], dn, inv_pitch, &sx, &sy);
+        plane_offset(s.tangent[o], s.bitangent[o], -dn, inv_pitch, &qx, &qy);
+        whole = !m.straddles_edge(s.material[rep], sx, sy, rho) && !m.straddles_edge(s.material[o], qx, qy, rho);
+      }
+      if (whole) {
+        add(node_weight(s, m, t.order[node.rep], src.pos[nd], src.cov[nd], o, quadrature, &evals), src.node[nd]);
         nd = node.skip;
         continue;
       }
@@ -98,6 +146,7 @@ std::vector<Rgbd> reference_walk(const Surface& s, const Octree& t, const Materi
           const Vec3 dj = po - s.pos(t.order[j]);
           if (dot(dj, dj) > sup2) continue;
           add(pair_weight(s, m, t.order[j], s.pos(t.order[j]), o), src.vertex[j]);
+          ++evals;
         }
         nd = node.skip;
         continue;

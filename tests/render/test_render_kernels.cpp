@@ -180,7 +180,7 @@ TEST_CASE("render kernels: the octree walk with epsilon 0 equals the all-pairs s
   for (std::size_t v = 0; v < s.size(); ++v) E[v] = {float(1 + s.pos(v).x), 1.0f, float(0.5 + 0.1 * double(v % 7))};
   for (int leaf : {1, 8}) {
     const render::Octree t = render::build_octree(s, leaf);
-    const auto walk = render::reference_walk(s, t, ev, render::make_sources(s, t, E, false), 0.0);
+    const auto walk = render::reference_walk(s, t, ev, render::make_sources(s, t, E, false), 0.0, true);
     const auto all = render::reference_all_pairs(s, ev, E);
     double worst = 0;
     for (std::size_t v = 0; v < s.size(); ++v)

@@ -17,5 +17,7 @@ void add_render_command(CLI::App& app);
 void add_bench_nmf(CLI::App& bench);
 /// `bench acquire` (cmd_bench_acquire.cpp), registered by add_bench_command().
 void add_bench_acquire(CLI::App& bench);
+/// `bench render` (cmd_bench_render.cpp), registered by add_bench_command().
+void add_bench_render(CLI::App& bench);
 
 }  // namespace lucent::cli
