@@ -22,7 +22,9 @@
 
 #define NPIX (W * H)
 #define KWIN ((2 * R + 1) * (2 * R + 1))
-#define WINDOW_SLACK 1e-3f  // pixels: |d| up to R + slack still counts as inside the window
+// The window covers its pixels' area: |d_x|, |d_y| <= R + 1/2 (an edge pixel's value holds to its
+// outer border, and beyond the last knot, R sqrt 2, the profile keeps its last value).
+#define WINDOW_HALF (R + 0.5f)
 
 #define MATERIAL_ARGS                                                                                      \
   __global const float *restrict knots, __global const float4 *restrict iso, __global const float4 *restrict F, \
@@ -40,7 +42,7 @@ static float reflect_into(float q, int n) {
 // Piecewise-linear interpolation of the S knot values v (RGB) at radius r (RadialKnots::eval).
 static float4 hat_interp(__global const float4* v, __global const float* knots, float r) {
   const float last = knots[S - 1];
-  if (r >= last) return r <= last * 1.000001f ? v[S - 1] : (float4)(0.0f);
+  if (r >= last) return v[S - 1];  // the corner pixels' outer halves (the window test bounds r)
   int s = 0;
   for (int k = 1; k < S - 1; ++k) s += r >= knots[k];
   const float t = (r - knots[s]) / (knots[s + 1] - knots[s]);
@@ -51,7 +53,7 @@ static float4 hat_interp(__global const float4* v, __global const float* knots, 
 // P^_x(e) for all channels at material point m, e already divided by the range scale (eq. 3):
 // G_m(|e|) (f_m . h_{m + e}), h bilinear; SubEdit: (sqrt-interpolated G)^2. No albedo scale.
 static float4 profile_unscaled(int m, float2 e, MATERIAL_ARGS) {
-  if (fabs(e.x) > R + WINDOW_SLACK || fabs(e.y) > R + WINDOW_SLACK) return (float4)(0.0f);
+  if (fabs(e.x) > WINDOW_HALF || fabs(e.y) > WINDOW_HALF) return (float4)(0.0f);
   const float4 g = hat_interp(iso + m * S, knots, length(e));
 #if KIND == 1
   return g * g;
@@ -91,7 +93,7 @@ static float4 profile(int m, float2 d, MATERIAL_ARGS) {
 #else
 // Tabulated R_d(x_m, x_m + d), bilinear over the window offsets.
 static float4 measured(int m, float2 d, MATERIAL_ARGS) {
-  if (fabs(d.x) > R + WINDOW_SLACK || fabs(d.y) > R + WINDOW_SLACK) return (float4)(0.0f);
+  if (fabs(d.x) > WINDOW_HALF || fabs(d.y) > WINDOW_HALF) return (float4)(0.0f);
   const int x = m % W, y = m / W;
   const float ex = reflect_into(x + d.x, W) - x, ey = reflect_into(y + d.y, H) - y;
   const int x0 = (int)floor(ex), y0 = (int)floor(ey);
@@ -129,14 +131,14 @@ static float2 plane_offset(float3 t, float3 b, float3 delta, float inv_pitch) {
 }
 
 // Whether a node of radius rho (pixels) at offset d (pixels) from material point m covers part of
-// the window's edge |d_x| = R s or |d_y| = R s (s: range scales), where R^_d jumps to 0: one value
+// the window's edge |d_x| or |d_y| = (R + 1/2) s (s: range scales), where R^_d jumps to 0: one value
 // at the node's position would stand for members on both sides of the jump.
 static bool straddles_edge(int m, float2 d, float rho, __global const float* edits) {
 #if EDITED
   const float4 inv = vload4(1, edits + m * 8);
-  const float lo = R / fmax(fmax(inv.x, inv.y), inv.z), hi = R / fmin(fmin(inv.x, inv.y), inv.z);
+  const float lo = WINDOW_HALF / fmax(fmax(inv.x, inv.y), inv.z), hi = WINDOW_HALF / fmin(fmin(inv.x, inv.y), inv.z);
 #else
-  const float lo = R, hi = R;
+  const float lo = WINDOW_HALF, hi = WINDOW_HALF;
 #endif
   const float ax = fabs(d.x), ay = fabs(d.y);
   return (ax > lo - rho && ax < hi + rho && ay < hi + rho) || (ay > lo - rho && ay < hi + rho && ax < hi + rho);
@@ -182,7 +184,7 @@ __kernel void integrate(const int n, const int n_nodes, __global const float4* r
                         __global const int4* restrict node_info, const float eps, const float support2,
                         const float inv_pitch, MATERIAL_ARGS, __global float4* restrict out_m,
                         __global int* restrict out_count, __global const int* restrict offsets,
-                        __global uint4* restrict out_entries, const int stride) {
+                        __global uint* restrict out_src, __global half* restrict out_w, const int stride) {
   const int o = get_global_id(0) * stride;  // stride > 1: a subset of the queries (benchmarks)
   if (o >= n) return;
   const float3 po = vpos[o].xyz;
@@ -221,7 +223,8 @@ __kernel void integrate(const int n, const int n_nodes, __global const float4* r
 #if MODE == 0
       acc += w * vsrc[n + nd].xyz;
 #elif MODE == 2
-      out_entries[slot++] = (uint4)(as_uint(w.x), as_uint(w.y), as_uint(w.z), (uint)(n + nd));
+      out_src[slot] = (uint)(n + nd);
+      vstore_half4((float4)(w, 0.0f), slot++, out_w);
 #endif
       count += MODE == 1 ? 1 : (QUAD ? 3 : 1);  // MODE 1 counts cut entries, the others evaluations
       nd = info.x;
@@ -239,7 +242,8 @@ __kernel void integrate(const int n, const int n_nodes, __global const float4* r
 #if MODE == 0
         acc += w * vsrc[j].xyz;
 #elif MODE == 2
-        out_entries[slot++] = (uint4)(as_uint(w.x), as_uint(w.y), as_uint(w.z), (uint)j);
+        out_src[slot] = (uint)j;
+        vstore_half4((float4)(w, 0.0f), slot++, out_w);
 #endif
         ++count;
       }
@@ -257,16 +261,16 @@ __kernel void integrate(const int n, const int n_nodes, __global const float4* r
 }
 
 // Relighting (MODE 2's entries fixed): M(x_o) = sum of cached weights x current source strengths.
-__kernel void apply_cut(const int n, __global const int* restrict offsets, __global const uint4* restrict entries,
-                        __global const float4* restrict vsrc, __global float4* restrict out_m) {
+// Weights are stored as half (12 bytes an entry with the index): R^_d to 3 significant digits,
+// far below the hierarchy's own error, and a frame streams 25% fewer bytes.
+__kernel void apply_cut(const int n, __global const int* restrict offsets, __global const uint* restrict src,
+                        __global const half* restrict w, __global const float4* restrict vsrc,
+                        __global float4* restrict out_m) {
   const int o = get_global_id(0);
   if (o >= n) return;
   float3 acc = (float3)(0.0f);
   const int end = offsets[o + 1];
-  for (int e = offsets[o]; e < end; ++e) {
-    const uint4 w = entries[e];  // weight bits R G B, source index (integers: no float op touches them)
-    acc = fma(as_float3(w.xyz), vsrc[w.w].xyz, acc);
-  }
+  for (int e = offsets[o]; e < end; ++e) acc = fma(vload_half4(e, w).xyz, vsrc[src[e]].xyz, acc);
   out_m[o] = (float4)(acc, 0.0f);
 }
 

@@ -70,8 +70,8 @@ MeshCleanReport clean_mesh(Mesh& mesh, const MeshCleanOptions& options = {}, con
 std::vector<Vec3f> vertex_normals(const Mesh& mesh);
 
 /// The mesh reduced to about `fraction` of its triangles (meshoptimizer's edge-collapse
-/// simplifier, at most 2% of the object's size of geometric error), cleaned; attributes of the
-/// kept vertices are kept. fraction in (0, 1].
+/// simplifier, at most 2% of the object's size of geometric error), welded by position (UVs are
+/// dropped: seams would stop the simplifier), with normals from the geometry. fraction in (0, 1].
 Mesh simplify_mesh(const Mesh& mesh, double fraction);
 
 /// Built-in procedural meshes (unit-sized, with UVs), so demos and tests need no files:

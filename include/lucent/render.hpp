@@ -130,7 +130,7 @@ enum class Integrator {
 struct IntegratorOptions {
   Integrator method = Integrator::Hierarchical;
   /// A node is used whole when the query is outside it and area / dist^2 < epsilon.
-  double epsilon = 0.1;
+  double epsilon = 0.05;
   int leaf_size = 8;          ///< vertices per octree leaf
   /// A node used whole is evaluated by a 3-point rule along the direction to the query over the
   /// node's spread (its covariance): second-order accurate, 3 evaluations; false: once at its
@@ -150,6 +150,11 @@ struct IntegratorOptions {
   /// 0): benchmarks time the brute force on a subset.
   int query_stride = 1;
 };
+
+/// Options for relight_cache(): a frame's cost is the number of cached entries alone, so the 3-point
+/// node rule (better weights for the same entries, paid once when the cut is built) at a larger
+/// epsilon pays off there; node positions are the area centroids (light-independent).
+IntegratorOptions relight_options();
 
 /// Refractive index used when a scene gives none (the acquisition's default materials).
 constexpr double kDefaultIor = 1.5;

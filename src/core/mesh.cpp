@@ -211,19 +211,21 @@ MeshCleanReport clean_mesh(Mesh& m, const MeshCleanOptions& o, const std::string
 Mesh simplify_mesh(const Mesh& mesh, double fraction) {
   if (!(fraction > 0 && fraction <= 1)) throw InputError("", "fraction", "must lie in (0, 1]");
   mesh.validate();
-  std::vector<unsigned> idx, out(mesh.triangles.size() * 3);
-  for (const auto& t : mesh.triangles) idx.insert(idx.end(), t.begin(), t.end());
+  // UV seams split vertices, and the simplifier keeps every such border: weld by position first
+  // (UVs dropped; normals come back from the geometry).
+  Mesh w = mesh;
+  w.uvs.clear();
+  w.normals.clear();
+  clean_mesh(w);
+  std::vector<unsigned> idx, out(w.triangles.size() * 3);
+  for (const auto& t : w.triangles) idx.insert(idx.end(), t.begin(), t.end());
   const auto target = std::size_t(double(idx.size()) * fraction) / 3 * 3;
-  const std::size_t n = meshopt_simplify(out.data(), idx.data(), idx.size(), &mesh.positions[0].x,
-                                         mesh.positions.size(), sizeof(Vec3f), std::max<std::size_t>(3, target), 0.02f,
-                                         0, nullptr);
-  Mesh m = mesh;
-  m.triangles.clear();
+  const std::size_t n = meshopt_simplify(out.data(), idx.data(), idx.size(), &w.positions[0].x, w.positions.size(),
+                                         sizeof(Vec3f), std::max<std::size_t>(3, target), 0.02f, 0, nullptr);
+  Mesh m;
+  m.positions = w.positions;
   for (std::size_t k = 0; k + 2 < n; k += 3) m.triangles.push_back({out[k], out[k + 1], out[k + 2]});
-  MeshCleanOptions o;
-  o.weld = false;
-  o.compute_normals = false;
-  clean_mesh(m, o);
+  clean_mesh(m);  // drops the unused vertices, computes normals
   return m;
 }
 

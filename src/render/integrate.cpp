@@ -130,7 +130,7 @@ Pass2Result Renderer::integrate(const RenderMaterial& material, const std::vecto
   const double sup = render::support_mm(s, eval);
   k.args(n, int(t.nodes.size()), im.vpos, im.vt, im.vb, im.vmat, vsrc, im.node_lo, im.node_hi, npos, im.node_info,
          float(brute ? 0.0 : o.epsilon), float(sup * sup), float(1 / s.geometry.pitch_mm), dt.knots, dt.iso, dt.F,
-         dt.Ht, dt.edits, dt.window, out, counts, dummy, dummy, o.query_stride);
+         dt.Ht, dt.edits, dt.window, out, counts, dummy, dummy, dummy, o.query_stride);
   rt.fill_zero(out);
   rt.fill_zero(counts);
   const std::size_t queries = (std::size_t(n) + std::size_t(o.query_stride) - 1) / std::size_t(o.query_stride);
@@ -176,11 +176,19 @@ std::vector<std::array<double, 3>> Renderer::integrate_reference(const RenderMat
                                 o.window_edges);
 }
 
+IntegratorOptions relight_options() {
+  IntegratorOptions o;
+  o.epsilon = 0.2;
+  o.node_quadrature = true;
+  o.irradiance_weighted = false;
+  return o;
+}
+
 // ---- relighting ----------------------------------------------------------------------------------
 
 struct RelightCache::Impl {
   Renderer::Impl* r = nullptr;
-  cl::Buffer offsets, entries, vsrc, npos, out;
+  cl::Buffer offsets, src, weights, vsrc, npos, out;
   cl::Kernel apply;
   std::size_t count = 0;
   double build_s = 0;
@@ -191,8 +199,8 @@ RelightCache::~RelightCache() = default;
 std::size_t RelightCache::entries() const { return impl_->count; }
 double RelightCache::build_seconds() const { return impl_->build_s; }
 std::size_t RelightCache::device_bytes() const {
-  return impl_->offsets.bytes() + impl_->entries.bytes() + impl_->vsrc.bytes() + impl_->out.bytes() +
-         impl_->r->pass2_static_bytes;
+  return impl_->offsets.bytes() + impl_->src.bytes() + impl_->weights.bytes() + impl_->vsrc.bytes() +
+         impl_->npos.bytes() + impl_->out.bytes() + impl_->r->pass2_static_bytes;
 }
 
 std::unique_ptr<RelightCache> Renderer::relight_cache(const RenderMaterial& material, const IntegratorOptions& o) {
@@ -214,13 +222,14 @@ std::unique_ptr<RelightCache> Renderer::relight_cache(const RenderMaterial& mate
   const float eps = float(o.method == Integrator::BruteForce ? 0.0 : o.epsilon);
   cl::Buffer counts = rt.alloc(std::size_t(n) * 4), dummy = rt.alloc(16);
   const std::size_t local = im.local_size(), global = cl::round_up(std::size_t(n), local);
-  auto set = [&](cl::Kernel& k, const cl::Buffer& out_count, const cl::Buffer& offs, const cl::Buffer& ent) {
+  auto set = [&](cl::Kernel& k, const cl::Buffer& out_count, const cl::Buffer& offs, const cl::Buffer& src_b,
+                 const cl::Buffer& w_b) {
     k.args(n, int(t.nodes.size()), im.vpos, im.vt, im.vb, im.vmat, c->vsrc, im.node_lo, im.node_hi, c->npos,
            im.node_info, eps, float(sup * sup), float(1 / im.surface.geometry.pitch_mm), dt.knots, dt.iso, dt.F,
-           dt.Ht, dt.edits, dt.window, dummy, out_count, offs, ent, 1);
+           dt.Ht, dt.edits, dt.window, dummy, out_count, offs, src_b, w_b, 1);
   };
   cl::Kernel kc = rt.kernel("integrate.cl", "integrate", dt.host.defines + quad_define(o) + " -DMODE=1");
-  set(kc, counts, dummy, dummy);
+  set(kc, counts, dummy, dummy, dummy);
   rt.launch(kc, global, local);
   std::vector<int> cnt(n);
   rt.read(counts, cnt);
@@ -234,9 +243,10 @@ std::unique_ptr<RelightCache> Renderer::relight_cache(const RenderMaterial& mate
   }
   c->count = total;
   c->offsets = rt.upload(offs, CL_MEM_READ_ONLY);
-  c->entries = rt.alloc(std::max<std::size_t>(16, total * 16));
+  c->src = rt.alloc(std::max<std::size_t>(16, total * 4));
+  c->weights = rt.alloc(std::max<std::size_t>(16, total * 8));
   cl::Kernel kw = rt.kernel("integrate.cl", "integrate", dt.host.defines + quad_define(o) + " -DMODE=2");
-  set(kw, dummy, c->offsets, c->entries);
+  set(kw, dummy, c->offsets, c->src, c->weights);
   rt.launch(kw, global, local);
   c->apply = rt.kernel("integrate.cl", "apply_cut", dt.host.defines + quad_define(o) + " -DMODE=0");
   c->out = rt.alloc(std::size_t(n) * 16);
@@ -255,7 +265,7 @@ std::vector<Rgbf> RelightCache::exitance(const std::vector<Rgbf>& E, double* sec
   const render::Sources src = render::make_sources(s, t, E, false);
   upload_sources(rt, src, c.vsrc, c.npos);
   const int n = int(s.size());
-  c.apply.args(n, c.offsets, c.entries, c.vsrc, c.out);
+  c.apply.args(n, c.offsets, c.src, c.weights, c.vsrc, c.out);
   rt.launch(c.apply, cl::round_up(std::size_t(n), c.r->local_size()), c.r->local_size());
   std::vector<float> m(std::size_t(n) * 4);
   rt.read(c.out, m);

@@ -45,7 +45,7 @@ MaterialEval::MaterialEval(const RenderMaterial& m) : model_(m.model), sample_(m
   } else {
     kind_ = MaterialKind::Measured;
   }
-  support_px_ = R_ * std::sqrt(2.0) * smax;
+  support_px_ = (R_ + 0.5) * std::sqrt(2.0) * smax;
 }
 
 double MaterialEval::reflect(double q, int n) const {
@@ -59,8 +59,9 @@ double MaterialEval::profile(int c, int m, double dx, double dy) const {
   const Model& md = *model_;
   const double a = md.edits.albedo(c, m), s = md.edits.range(c, m);
   const double ex = dx / s, ey = dy / s;  // P'_x(d) = a / s^2 P_x(d / s)  (DESIGN §1.4)
-  if (std::fabs(ex) > R_ + kWindowSlack || std::fabs(ey) > R_ + kWindowSlack) return 0;
-  const double g = md.radial(c, m, std::sqrt(ex * ex + ey * ey));
+  if (std::fabs(ex) > R_ + 0.5 || std::fabs(ey) > R_ + 0.5) return 0;
+  // Beyond the last knot (R sqrt 2) the corner pixels' outer halves keep its value.
+  const double g = md.radial(c, m, std::min(std::sqrt(ex * ex + ey * ey), double(md.knots().radius(md.knot_count() - 1))));
   if (kind_ == MaterialKind::SubEdit || md.terms() == 0) return a / (s * s) * g;
   const Factors& fac = md.factors(c);
   const double qx = reflect(m % W_ + ex, W_), qy = reflect(double(m / W_) + ey, H_);
@@ -78,7 +79,7 @@ double MaterialEval::profile(int c, int m, double dx, double dy) const {
 }
 
 double MaterialEval::measured(int c, int m, double dx, double dy) const {
-  if (std::fabs(dx) > R_ + kWindowSlack || std::fabs(dy) > R_ + kWindowSlack) return 0;
+  if (std::fabs(dx) > R_ + 0.5 || std::fabs(dy) > R_ + 0.5) return 0;
   const int x = m % W_, y = m / W_;
   const double ex = reflect(x + dx, W_) - x, ey = reflect(y + dy, H_) - y;
   const int x0 = int(std::floor(ex)), y0 = int(std::floor(ey));
@@ -97,7 +98,7 @@ double MaterialEval::measured(int c, int m, double dx, double dy) const {
 }
 
 bool MaterialEval::straddles_edge(int m, double dx, double dy, double rho) const {
-  double lo = R_, hi = R_;
+  double lo = R_ + 0.5, hi = R_ + 0.5;
   if (model_ && !model_->edits.identity()) {
     double smin = 1e300, smax = 0;
     for (int c = 0; c < kChannels; ++c) {
@@ -105,7 +106,7 @@ bool MaterialEval::straddles_edge(int m, double dx, double dy, double rho) const
       const double s = 1.0 / double(1.0f / model_->edits.range(c, m));
       smin = std::min(smin, s), smax = std::max(smax, s);
     }
-    lo = R_ * smin, hi = R_ * smax;
+    lo = (R_ + 0.5) * smin, hi = (R_ + 0.5) * smax;
   }
   const double ax = std::fabs(dx), ay = std::fabs(dy);
   return (ax > lo - rho && ax < hi + rho && ay < hi + rho) || (ay > lo - rho && ay < hi + rho && ax < hi + rho);

@@ -17,9 +17,9 @@ namespace lucent::render {
 
 enum class MaterialKind { Ours = 0, SubEdit = 1, Measured = 2 };
 
-/// An offset up to R + this (pixels) still lies inside the window: float offsets that should be
-/// exactly R (a vertex grid on the pixel grid) must not drop out (integrate.cl: WINDOW_SLACK).
-constexpr double kWindowSlack = 1e-3;
+// The window covers its pixels' area, |d_x|, |d_y| <= R + 1/2 pixels: an edge pixel's value holds
+// to its outer border (the data are per pixel), and beyond the last knot (R sqrt 2) the radial
+// profile keeps its last value. Model::profile, defined at integer offsets, agrees there.
 
 class MaterialEval {
  public:
@@ -31,7 +31,7 @@ class MaterialEval {
   double profile(int c, int m, double dx, double dy) const;
   /// Tabulated R_d(x_m, x_m + d) of channel c (measured only), bilinear in d.
   double measured(int c, int m, double dx, double dy) const;
-  /// Largest |d| (pixels) with a non-zero R^_d: R sqrt(2) times the largest range scale.
+  /// Largest |d| (pixels) with a non-zero R^_d: (R + 1/2) sqrt(2) times the largest range scale.
   double support_pixels() const { return support_px_; }
   /// Whether a node of radius rho (pixels) at offset d from material point m covers part of the
   /// window's edge (|d_x| or |d_y| = R x range scale), where R^_d jumps to 0 (integrate.cl).

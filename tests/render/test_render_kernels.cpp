@@ -26,6 +26,21 @@ double worst_relative(const std::vector<Rgbf>& a, const std::vector<std::array<d
   return worst;
 }
 
+// Fraction of vertices with a channel off by more than tol relative (floor 1e-3 of the largest).
+double fraction_off(const std::vector<Rgbf>& a, const std::vector<std::array<double, 3>>& b, double tol) {
+  double big = 0;
+  for (const auto& v : b)
+    for (double x : v) big = std::max(big, std::fabs(x));
+  std::size_t off = 0;
+  for (std::size_t i = 0; i < b.size(); ++i)
+    for (int c = 0; c < 3; ++c)
+      if (std::fabs(a[i][c] - b[i][c]) > tol * (std::fabs(b[i][c]) + 1e-3 * big)) {
+        ++off;
+        break;
+      }
+  return double(off) / double(b.size());
+}
+
 // A torus with a sphere floating above it: self-shadowing and a cast shadow.
 Mesh blocker_scene() {
   Mesh m = procedural_mesh("torus", 0.15);
@@ -163,7 +178,13 @@ TEST_CASE("render kernels: integrate.cl matches the double walk for every materi
       o.method = eps == 0 ? Integrator::BruteForce : Integrator::Hierarchical;
       const Pass2Result dev = r.integrate(k.m, E, o, cam, 1.5);
       const auto ref = r.integrate_reference(k.m, E, o);
-      CHECK(worst_relative(dev.exitance, ref) < 2e-4);
+      // float vs double: 2e-4 per vertex; a node whose position sits on the window's edge may fall
+      // on the other side of it in float (a jump of R^_d), so 0.5% of vertices may differ more.
+      std::vector<Rgbf> reff(ref.size());
+      for (std::size_t i = 0; i < ref.size(); ++i) reff[i] = {float(ref[i][0]), float(ref[i][1]), float(ref[i][2])};
+      CHECK(relative_rms(dev.exitance, reff) < 2e-3);
+      CHECK(fraction_off(dev.exitance, ref, 2e-4) <= 0.005);
+      if (eps == 0) CHECK(worst_relative(dev.exitance, ref) < 2e-4);
       CHECK(dev.evaluations > 20 * r.report().vertices);
     }
 }
@@ -197,8 +218,7 @@ TEST_CASE("render kernels: the relighting cache reproduces a direct integration"
   const CameraFrame cam = r.camera({});
   RenderMaterial m;
   m.model = &ours;
-  IntegratorOptions o;
-  o.irradiance_weighted = false;  // the cache's node positions are the area centroids
+  const IntegratorOptions o = relight_options();  // area centroids, 3-point node rule
   auto cache = r.relight_cache(m, o);
   CHECK(cache->entries() > 0);
   for (double az : {0.0, 120.0}) {
@@ -207,6 +227,6 @@ TEST_CASE("render kernels: the relighting cache reproduces a direct integration"
     const auto E = r.irradiance(L, cam, 1.5).irradiance;
     const auto direct = r.integrate(m, E, o, cam, 1.5).exitance;
     const auto cached = cache->exitance(E);
-    CHECK(relative_rms(cached, direct) < 1e-5);
+    CHECK(relative_rms(cached, direct) < 5e-4);  // cached weights are half floats (2^-11 relative)
   }
 }

@@ -49,7 +49,7 @@ TEST_CASE("render material: edit maps (albedo and range scale) follow Model::pro
   RenderMaterial rm;
   rm.model = &m;
   const MaterialEval ev(rm);
-  CHECK(ev.support_pixels() == Approx(3 * std::sqrt(2.0) * 1.6).epsilon(1e-6));
+  CHECK(ev.support_pixels() == Approx(3.5 * std::sqrt(2.0) * 1.6).epsilon(1e-6));
   for (int y = 4; y < 8; ++y)
     for (int x = 4; x < 8; ++x)
       for (int dy = -2; dy <= 2; ++dy)
@@ -80,5 +80,6 @@ TEST_CASE("render material: the measured lookup returns the data and is symmetri
   const int corner = 1 * 10 + 1;
   CHECK(ev.measured(0, corner, -2, 0) == Approx(s.at(0, corner, s.window().index(0, 0))));  // x = -1 -> 1
   CHECK(ev.measured(0, corner, -3, 0) == Approx(s.at(0, corner, s.window().index(1, 0))));  // x = -2 -> 2
-  CHECK(ev.measured(0, i, 3.5, 0) == 0.0);  // outside the window
+  CHECK(ev.measured(0, i, 3.4, 0) == Approx(s.at(0, i, s.window().index(3, 0))));  // the edge pixel holds
+  CHECK(ev.measured(0, i, 3.6, 0) == 0.0);  // outside the window
 }

@@ -32,6 +32,7 @@ struct BenchRenderArgs {
   int frames = 20, brute_stride = 0;
   bool json = false, no_peak = false, quadrature = false;
   int leaf = 8;
+  double relight_epsilon = 0;
 };
 
 double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
@@ -151,9 +152,8 @@ void run_bench_render(const BenchRenderArgs& a) {
   const double default_eps = IntegratorOptions{}.epsilon;
 
   // Relighting: the cut of the default epsilon cached; the light turns around the object.
-  IntegratorOptions ro;
-  ro.irradiance_weighted = false;
-  ro.node_quadrature = quad;
+  IntegratorOptions ro = relight_options();
+  if (a.relight_epsilon > 0) ro.epsilon = a.relight_epsilon;
   ro.leaf_size = a.leaf;
   auto cache = r.relight_cache(mat, ro);
   std::vector<double> frame_s, pass1_s;
@@ -238,6 +238,8 @@ void run_bench_render(const BenchRenderArgs& a) {
       {"brute_force_stride", stride},
       {"relight_cache_seconds", cache->build_seconds()},
       {"relight_entries", cache->entries()},
+      {"relight_epsilon", ro.epsilon},
+      {"relight_bytes_per_frame", cache->entries() * 12},
       {"relight_device_bytes", cache->device_bytes()},
       {"relight_frame_seconds", median_frame},
       {"relight_fps", median_frame > 0 ? 1 / median_frame : 0.0},
@@ -272,9 +274,9 @@ void run_bench_render(const BenchRenderArgs& a) {
   for (std::size_t k = 0; k < curve.size(); ++k)
     fmt::print("{:>10g} {:>10.3f} {:>10.1f} {:>14} {:>10.5f}\n", a.epsilons[k], curve[k].seconds,
                base.first.seconds / curve[k].seconds, curve[k].evaluations, curve[k].rms);
-  fmt::print("relighting at epsilon {:g}: cut {:.3f} s, {} entries ({:.1f} MiB on the device); frame {:.4f} s = {:.1f} "
+  fmt::print("relighting at epsilon {:g} (3-point nodes): cut {:.3f} s, {} entries ({:.1f} MiB on the device); frame {:.4f} s = {:.1f} "
              "frames/s, RMS {:.5f} vs brute force (pass 1 {:.3f} s per frame, not included)\n",
-             default_eps, cache->build_seconds(), cache->entries(), double(cache->device_bytes()) / 1048576.0,
+             ro.epsilon, cache->build_seconds(), cache->entries(), double(cache->device_bytes()) / 1048576.0,
              median_frame, median_frame > 0 ? 1 / median_frame : 0.0, relight_rms,
              pass1_s.empty() ? 0.0 : *std::min_element(pass1_s.begin(), pass1_s.end()));
   fmt::print("{:>10} {:>10} {:>12} {:>12} {:>12} {:>12} {:>10} {:>10}\n", "size mm", "vertices", "in support",
@@ -301,6 +303,8 @@ void add_bench_render(CLI::App& bench) {
       ->check(CLI::Range(1, 1000000));
   cmd->add_option("--plot", a->plot, "Write the error-vs-time curve as a PNG plot");
   cmd->add_flag("--no-peak", a->no_peak, "Skip the device peak measurement");
+  cmd->add_option("--relight-epsilon", a->relight_epsilon, "Epsilon of the relighting cut (default 0.2)")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--leaf", a->leaf, "Octree leaf size")->check(CLI::Range(1, 64))->capture_default_str();
   cmd->add_flag("--quadrature", a->quadrature, "Whole nodes by the 3-point rule over their spread");
   cmd->add_flag("--json", a->json, "Machine-readable output");
