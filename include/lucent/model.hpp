@@ -151,6 +151,9 @@ class Model {
 
   EditMaps edits;
   FitFacts fit;
+  /// The edit steps applied to this model so far, a JSON array (docs/editing.md); empty when never
+  /// edited. Stored as the header attribute lucent.edit.recipe.
+  std::string edit_recipe;
 
   /// Isotropic profile P_x(r) of point i (r in pixels, unedited). Ours interpolates P linearly
   /// between knots; SubEdit interpolates sqrt(P) linearly, because its fit is bilinear in

@@ -48,6 +48,7 @@ Attributes model_attributes(const Model& m) {
                {"lucent.fit.tolerance", f.tolerance},
                {"lucent.fit.seconds", f.seconds},
                {"lucent.error.valid", int(e.valid ? 1 : 0)}};
+  if (!m.edit_recipe.empty()) a["lucent.edit.recipe"] = m.edit_recipe;  // docs/editing.md
   for (int c = 0; c < kChannels; ++c) {
     a[std::string("lucent.fit.iterations.") + kRGB[c]] = f.iterations[c];
     a[std::string("lucent.fit.objective.") + kRGB[c]] = f.objective[c];
@@ -192,6 +193,7 @@ Model read_model(const std::string& path) {
     }
   }
   read_fit_facts(r, m.fit);
+  m.edit_recipe = r.string_attr("lucent.edit.recipe", "");
   m.validate(path);
   return m;
 }

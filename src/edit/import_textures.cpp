@@ -1,0 +1,169 @@
+// Painted textures back into the model (paper §IV: "the factored matrix F and H can be
+// reorganized as feature and coefficient images"): F and H where they changed, then the range and
+// albedo maps where they changed, each renormalised like the editor's own operations.
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "edit/editor_impl.hpp"
+#include "lucent/error.hpp"
+
+namespace lucent::edit {
+
+namespace {
+
+void check_image(const TextureImage& img, int N, const std::string& what) {
+  for (int c = 0; c < kChannels; ++c) {
+    if (img.plane[std::size_t(c)].size() != std::size_t(N))
+      throw InputError("", what, "image " + img.name + " has the wrong size for the model");
+    for (float v : img.plane[std::size_t(c)])
+      if (!std::isfinite(v)) throw InputError("", what, "image " + img.name + " holds NaN or Inf");
+  }
+}
+
+// Copies `img` into the model's values where it differs by more than `tol` (the file's precision);
+// negative values become 0. Returns true when anything changed.
+template <class Get, class Set>
+bool take(const TextureImage& img, const std::array<float, kChannels>& scale, float tol_scale, int N, Get get, Set set,
+          std::size_t& negatives) {
+  bool changed = false;
+  for (int c = 0; c < kChannels; ++c) {
+    const float tol = tol_scale * scale[std::size_t(c)];
+    for (int i = 0; i < N; ++i) {
+      float v = img.plane[std::size_t(c)][std::size_t(i)];
+      const float cur = get(c, i);
+      if (std::fabs(v - cur) <= tol) continue;
+      if (v < 0) {
+        ++negatives;
+        v = 0;
+      }
+      if (v == cur) continue;
+      set(c, i, v);
+      changed = true;
+    }
+  }
+  return changed;
+}
+
+// s such that mu_x(s) = target (mm): mu grows about linearly with s, so s <- s target / mu
+// converges in a few steps; stops at 1e-6 relative or after 12 steps.
+float solve_range(const Session& s, int c, int i, double target, ChannelProfiles::Scratch& w) {
+  double sc = s.m.edits.range(c, i);
+  for (int it = 0; it < 12; ++it) {
+    const ChannelProfiles::Sums q = s.prof[std::size_t(c)]->sums(i, sc, w);
+    if (!(q.sum > 0)) break;
+    const double mu = s.m.pitch_mm() * q.first / q.sum;
+    if (!(mu > 0) || std::fabs(mu - target) <= 1e-6 * target) break;
+    sc = std::clamp(sc * target / mu, sc / 4, sc * 4);
+  }
+  return static_cast<float>(sc);
+}
+
+}  // namespace
+
+EditReport import_textures(Session& s, const TextureSet& tex) {
+  require_factors(s.m, "import-textures");
+  const int N = s.m.points(), T = s.m.terms();
+  if (tex.width != s.m.width() || tex.height != s.m.height())
+    throw InputError("", "import-textures",
+                     "the textures are " + std::to_string(tex.width) + "x" + std::to_string(tex.height) +
+                         " pixels but the model is " + std::to_string(s.m.width()) + "x" + std::to_string(s.m.height()));
+  if (tex.terms != T || int(tex.F.size()) != T || int(tex.H.size()) != T)
+    throw InputError("", "import-textures",
+                     "the textures hold " + std::to_string(tex.terms) + " terms but the model has " + std::to_string(T));
+  for (int t = 0; t < T; ++t) {
+    check_image(tex.F[std::size_t(t)], N, "import-textures");
+    check_image(tex.H[std::size_t(t)], N, "import-textures");
+  }
+  check_image(tex.albedo, N, "import-textures");
+  check_image(tex.range, N, "import-textures");
+  auto scale_of = [&](const std::vector<std::array<float, kChannels>>& v, int t) {
+    return std::size_t(t) < v.size() ? v[std::size_t(t)] : std::array<float, kChannels>{};
+  };
+  EditReport r;
+  r.op = "import-textures";
+  r.selected = std::size_t(N);
+  std::size_t negatives = 0;
+  bool changed = false;
+  const auto albedo_before = s.maps.albedo;
+  for (int t = 0; t < T; ++t) {
+    changed |= take(
+        tex.F[std::size_t(t)], scale_of(tex.F_scale, t), tex.tolerance_scale, N,
+        [&](int c, int i) { return s.m.factors(c).f(i, t); }, [&](int c, int i, float v) { s.m.factors(c).f(i, t) = v; },
+        negatives);
+    changed |= take(
+        tex.H[std::size_t(t)], scale_of(tex.H_scale, t), tex.tolerance_scale, N,
+        [&](int c, int i) { return s.m.factors(c).h(t, i); }, [&](int c, int i, float v) { s.m.factors(c).h(t, i) = v; },
+        negatives);
+  }
+  if (negatives) r.warnings.push_back(std::to_string(negatives) + " negative texture values clamped to 0");
+  if (changed) {
+    s.rebuild_all();
+    s.restore_albedo(albedo_before, Selection{}, r);  // painted shapes keep the albedo unless it was painted too
+  }
+  // Range: where the painted mu differs, solve for the range scale, then keep the albedo.
+  for (int c = 0; c < kChannels; ++c) {
+    const float tol = tex.tolerance_scale * tex.range_scale[std::size_t(c)];
+    std::vector<int> moved;
+    std::vector<float> next;
+    ChannelProfiles::Scratch w = s.prof[std::size_t(c)]->scratch();
+    for (int i = 0; i < N; ++i) {
+      const double want = tex.range.plane[std::size_t(c)][std::size_t(i)];
+      const double have = s.maps.range_mm[std::size_t(c)][std::size_t(i)];
+      if (std::fabs(want - static_cast<float>(have)) <= tol || !(want > 0) || !(have > 0)) continue;
+      moved.push_back(i);
+      next.push_back(solve_range(s, c, i, want, w));
+    }
+    if (moved.empty()) continue;
+    std::vector<double> keep;
+    auto& smap = s.m.edits.range_scale[std::size_t(c)];
+    if (smap.empty()) smap.assign(std::size_t(N), 1.0f);
+    for (std::size_t n = 0; n < moved.size(); ++n) {
+      keep.push_back(s.maps.albedo[std::size_t(c)][std::size_t(moved[n])]);
+      smap[std::size_t(moved[n])] = next[n];
+    }
+    s.resum(c, moved);
+    auto& amap = s.m.edits.albedo_scale[std::size_t(c)];
+    if (amap.empty()) amap.assign(std::size_t(N), 1.0f);
+    for (std::size_t n = 0; n < moved.size(); ++n) {
+      const int i = moved[n];
+      const double base = s.pitch2() * s.sum[std::size_t(c)][std::size_t(i)];
+      if (base > 0) amap[std::size_t(i)] = static_cast<float>(keep[n] / base);
+      s.refresh(c, i);
+    }
+  }
+  // Albedo: where the painted A differs (compared with what export wrote, the float of A).
+  std::array<std::vector<double>, kChannels> target = s.maps.albedo;
+  Selection painted;
+  painted.weight.assign(std::size_t(N), 0.0f);
+  for (int c = 0; c < kChannels; ++c) {
+    const float tol = tex.tolerance_scale * tex.albedo_scale[std::size_t(c)];
+    for (int i = 0; i < N; ++i) {
+      const float want = tex.albedo.plane[std::size_t(c)][std::size_t(i)];
+      const float have = static_cast<float>(albedo_before[std::size_t(c)][std::size_t(i)]);
+      if (std::fabs(want - have) <= tol) continue;
+      target[std::size_t(c)][std::size_t(i)] = std::max(0.0f, want);
+      painted.weight[std::size_t(i)] = 1.0f;
+    }
+  }
+  // Through the albedo map (non-destructive, like the albedo edit).
+  for (int c = 0; c < kChannels; ++c)
+    for (int i = 0; i < N; ++i) {
+      if (!(painted.at(i) > 0)) continue;
+      double want = target[std::size_t(c)][std::size_t(i)];
+      if (want == s.maps.albedo[std::size_t(c)][std::size_t(i)]) continue;
+      if (want > 1) {
+        if (r.clamped++ == 0) r.warnings.push_back("painted albedo above 1 clamped to 1");
+        want = 1;
+      }
+      const double base = s.pitch2() * s.sum[std::size_t(c)][std::size_t(i)];
+      if (!(base > 0)) continue;
+      auto& amap = s.m.edits.albedo_scale[std::size_t(c)];
+      if (amap.empty()) amap.assign(std::size_t(N), 1.0f);
+      amap[std::size_t(i)] = static_cast<float>(want / base);
+      s.refresh(c, i);
+    }
+  return r;
+}
+
+}  // namespace lucent::edit

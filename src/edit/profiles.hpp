@@ -1,0 +1,63 @@
+// Fast sums over the reconstructed profile of one channel (the numerics of the reparameterization,
+// eq. 4): sum_d P^_x(d) and sum_d |d| P^_x(d) over the valid window at a range scale s, evaluated
+// exactly as Model::profile() does (a / s^2 G_x(|d| / s) f_x . h(x + d / s), H bilinear), from an
+// optional cache of f_x . h_{x+d} for every window entry.
+#pragma once
+#include <cstddef>
+#include <vector>
+
+#include "lucent/model.hpp"
+
+namespace lucent::edit {
+
+/// Offsets of the window sorted by radius, shared by every point of one geometry.
+struct WindowRadii {
+  std::vector<double> radius;        ///< |d_k| in pixels, per window entry k
+  std::vector<double> distinct;      ///< the distinct radii, ascending
+  std::vector<int> distinct_index;   ///< k -> index into `distinct`
+  std::vector<RadialKnots::Hat> hat;  ///< hats at |d_k| (range scale 1)
+  WindowRadii(const Window& win, const RadialKnots& knots);
+};
+
+/// The profile of one channel of a model, for repeated sums.
+class ChannelProfiles {
+ public:
+  /// `cache`: keep f_x . h_{x+d} of every window entry (points x K floats).
+  ChannelProfiles(const Model& m, int c, bool cache, int threads);
+
+  /// Sums at range scale s and albedo scale 1: sum_d P(d) and sum_d |d| P(d) (|d| in pixels).
+  struct Sums {
+    double sum = 0, first = 0;
+  };
+  /// Per-thread working memory of sums().
+  struct Scratch {
+    std::vector<float> q;
+    std::vector<double> r, g;
+    std::vector<RadialKnots::Hat> hats;
+  };
+  Scratch scratch() const;
+  Sums sums(int i, double s, Scratch& scratch) const;
+
+  /// f_i . h_{i+d_k} for every window entry k (0 where the exit is outside the sample); `out` K floats.
+  void q_row(int i, float* out) const;
+  /// Multiplies the cached row of point i by `factor` (after its F row was scaled).
+  void scale_row(int i, float factor);
+  bool cached() const { return !cache_.empty(); }
+
+ private:
+  double g_at(const float* v, const RadialKnots::Hat& h) const;
+  void compute_row(int i, float* out) const;
+
+  const Model& m_;
+  int c_, W_, H_, R_, K_, T_, S_;
+  bool subedit_;
+  WindowRadii radii_;
+  std::vector<float> Ht_;     ///< H transposed, [j][t]
+  std::vector<float> cache_;  ///< [i][k]
+};
+
+/// Hat weights for radii sorted ascending (a merge with the knots, O(n + S)), equal to
+/// knots.hat(r) for each r up to float rounding at the knots.
+void hats_sorted(const RadialKnots& knots, const double* r, int n, RadialKnots::Hat* out);
+
+}  // namespace lucent::edit
