@@ -2,6 +2,7 @@
 // shape (eq. 4), the soft selection of eq. 5, and the edit operations (albedo, range, transfer,
 // filter, light-blocking stroke, mix, texture import). docs/editing.md is the manual.
 #pragma once
+#include "lucent/export.hpp"
 #include <array>
 #include <cstddef>
 #include <functional>
@@ -12,6 +13,7 @@
 #include "lucent/model.hpp"
 #include "lucent/textures.hpp"
 
+LUCENT_API_BEGIN
 namespace lucent {
 
 /// A sample pixel (x to the right, y down, both from 0).
@@ -260,3 +262,4 @@ BlockMeasure measure_block(const Model& before, const Model& after, const Stroke
                            double clearance = 2.0, double floor = 1e-3);
 
 }  // namespace lucent
+LUCENT_API_END

@@ -3,12 +3,14 @@
 // makes and applies them) and the texture-folder files (lucent/model_io.hpp), so neither layer
 // depends on the other.
 #pragma once
+#include "lucent/export.hpp"
 #include <array>
 #include <string>
 #include <vector>
 
 #include "lucent/sample.hpp"
 
+LUCENT_API_BEGIN
 namespace lucent {
 
 /// One W x H image with one plane per colour channel, row-major, top row first.
@@ -31,3 +33,4 @@ struct TextureSet {
 };
 
 }  // namespace lucent
+LUCENT_API_END
