@@ -43,21 +43,26 @@ struct Selection {
   std::size_t count(int points) const;
 };
 
-/// Eq. 5 from seeds: d^2(x, y) = int |G_x(r) - G_y(r)|^2 r dr + alpha sum_t |F(x,t) - F(y,t)|^2
-///   + beta sum_t |H(t,x) - H(t,y)|^2, summed over the three channels; G in 1/mm^2, r in mm (so the
-/// first term does not depend on the pitch), F and H dimensionless. The distance of a point is to
-/// its nearest seed; the weight is linear in the normalised distance dn = d / max d (paper §IV):
-/// w = max(0, 1 - dn / falloff). falloff = 1 is the paper's rule; smaller values select less.
+/// Eq. 5 from seeds: d^2(x, y) = g + alpha f + beta h with g = int |G_x(r) - G_y(r)|^2 r dr,
+/// f = sum_t |F(x,t) - F(y,t)|^2, h = sum_t |H(t,x) - H(t,y)|^2, each summed over the three
+/// channels; G in 1/mm^2 with the edit maps applied, r in mm (so g does not depend on the pitch).
+/// With `normalize` (default) each term is divided by its mean over the sample first, so that
+/// alpha = beta = 1 weighs profile, features and coefficients alike whatever their units (F and H
+/// share an arbitrary scale per term; raw, F dominates lucent's fits by orders of magnitude).
+/// The distance of a point is to its nearest seed; the weight is linear in the normalised distance
+/// dn = d / max d (paper §IV): w = max(0, 1 - dn / falloff); falloff = 1 is the paper's rule.
 struct SoftSelectOptions {
-  std::vector<PixelPoint> seeds;  ///< integer pixels inside the sample
+  std::vector<PixelPoint> seeds;   ///< integer pixels inside the sample
   double alpha = 1.0, beta = 1.0;  ///< >= 0
   double falloff = 1.0;            ///< in (0, 1]
+  bool normalize = true;
 };
 
 /// The three terms of eq. 5 of every point against the nearest seed (the seed minimising d^2).
 struct AppearanceDistance {
   std::vector<double> d2;       ///< total squared distance
-  std::vector<double> g, f, h;  ///< the radial, F and H terms (before alpha, beta)
+  std::vector<double> g, f, h;  ///< the radial, F and H terms (raw: before normalising, alpha, beta)
+  double g_mean = 1, f_mean = 1, h_mean = 1;  ///< the normalisers (1 without `normalize`)
 };
 AppearanceDistance appearance_distance(const Model& model, const SoftSelectOptions& options);
 /// Throws InputError naming the seed when one lies outside the sample, for alpha/beta < 0 or a
@@ -192,6 +197,17 @@ struct MapStats {
   double min = 0, mean = 0, max = 0;
 };
 std::array<MapStats, kChannels> map_stats(const std::array<std::vector<double>, kChannels>& map);
+
+// ---- what pictures need ---------------------------------------------------------------------
+
+/// P^_x(d) (eq. 3, edit maps applied) of channel c for every point and window entry, [i][k] in
+/// 1/mm^2; 0 where the exit lies outside the sample.
+std::vector<float> profile_table(const Model& model, int c);
+
+/// The planar sample lit by an irradiance pattern (W x H values, one per entry point, e.g. the
+/// stripes of the paper's Fig. 1c-d): L(x_o) = p^2 sum_i R^_d(x_i, x_o) E(x_i), the light leaving
+/// each point per unit incident irradiance, per channel ([c][o]).
+std::array<std::vector<float>, kChannels> relight(const Model& model, const std::vector<float>& irradiance);
 
 // ---- recipes (docs/editing.md "Recipes") -----------------------------------------------------
 

@@ -118,11 +118,12 @@ SelectionSpec parse_selection(const json& j, const std::string& source, const st
   if (!j.is_object()) throw InputError(source, where + ".selection", "must be an object with seeds or mask");
   const Fields f(j, source, where + ".selection");
   for (auto it = j.begin(); it != j.end(); ++it)
-    if (!std::set<std::string>{"seeds", "alpha", "beta", "falloff", "mask"}.count(it.key()))
+    if (!std::set<std::string>{"seeds", "alpha", "beta", "falloff", "normalize", "mask"}.count(it.key()))
       f.fail(it.key(), "unknown field '" + it.key() + "' in a selection");
   if (f.has("mask") == f.has("seeds")) f.fail("", "a selection holds either seeds or a mask");
   if (f.has("mask")) {
-    if (f.has("alpha") || f.has("beta") || f.has("falloff")) f.fail("mask", "alpha, beta and falloff go with seeds");
+    if (f.has("alpha") || f.has("beta") || f.has("falloff") || f.has("normalize"))
+      f.fail("mask", "alpha, beta, falloff and normalize go with seeds");
     s.kind = SelectionSpec::Kind::Mask;
     s.mask = f.string("mask");
     return s;
@@ -132,6 +133,10 @@ SelectionSpec parse_selection(const json& j, const std::string& source, const st
   s.soft.alpha = f.number_or("alpha", 1.0, 0, 1e12);
   s.soft.beta = f.number_or("beta", 1.0, 0, 1e12);
   s.soft.falloff = f.number_or("falloff", 1.0, 0, 1, true);
+  if (f.has("normalize")) {
+    if (!j.at("normalize").is_boolean()) f.fail("normalize", "must be true or false");
+    s.soft.normalize = j.at("normalize").get<bool>();
+  }
   return s;
 }
 
@@ -235,6 +240,7 @@ json cli_value(const std::string& key, const std::string& v) {
     }
     return pts;
   }
+  if (v == "true" || v == "false") return v == "true";
   if (v.find(',') != std::string::npos) return list(v);
   return number(v);
 }
@@ -277,7 +283,8 @@ EditStep parse_step(const std::string& text, int index) {
     if (eq == std::string::npos || eq == 0)
       throw InputError("command line", where, "'" + kv + "' is not key=value (in '" + text + "')");
     const std::string key = kv.substr(0, eq), value = kv.substr(eq + 1);
-    const bool selection_key = key == "seeds" || key == "alpha" || key == "beta" || key == "falloff" || key == "mask";
+    const bool selection_key =
+        key == "seeds" || key == "alpha" || key == "beta" || key == "falloff" || key == "normalize" || key == "mask";
     json& target = selection_key ? sel : j;
     if (target.contains(key)) throw InputError("command line", where, "field '" + key + "' given twice");
     target[key] = cli_value(key, value);

@@ -80,8 +80,12 @@ AppearanceDistance appearance_distance(const Model& m, const SoftSelectOptions& 
   out.g.assign(std::size_t(N), 0);
   out.f.assign(std::size_t(N), 0);
   out.h.assign(std::size_t(N), 0);
-  for (const PixelPoint& p : o.seeds) {
-    const int sidx = static_cast<int>(p.y) * m.width() + static_cast<int>(p.x);
+  // Raw terms per seed, then the normalisers (means over the sample and the seeds), then the
+  // nearest seed per point.
+  const std::size_t S = o.seeds.size();
+  std::vector<double> tg(S * N), tf(S * N), th(S * N);
+  for (std::size_t n = 0; n < S; ++n) {
+    const int sidx = static_cast<int>(o.seeds[n].y) * m.width() + static_cast<int>(o.seeds[n].x);
     edit::parallel_for(N, 0, [&](int b, int e) {
       for (int i = b; i < e; ++i) {
         double dg = 0, df = 0, dh = 0;
@@ -96,16 +100,34 @@ AppearanceDistance appearance_distance(const Model& m, const SoftSelectOptions& 
             dh += h * h;
           }
         }
-        const double d2 = dg + o.alpha * df + o.beta * dh;  // eq. 5
-        if (d2 < out.d2[std::size_t(i)]) {
-          out.d2[std::size_t(i)] = d2;
-          out.g[std::size_t(i)] = dg;
-          out.f[std::size_t(i)] = df;
-          out.h[std::size_t(i)] = dh;
-        }
+        tg[n * N + std::size_t(i)] = dg;
+        tf[n * N + std::size_t(i)] = df;
+        th[n * N + std::size_t(i)] = dh;
       }
     });
   }
+  if (o.normalize) {
+    auto mean = [&](const std::vector<double>& v) {
+      double s = 0;
+      for (double x : v) s += x;
+      s /= double(v.size());
+      return s > 0 ? s : 1.0;  // a term that is zero everywhere stays zero
+    };
+    out.g_mean = mean(tg);
+    out.f_mean = mean(tf);
+    out.h_mean = mean(th);
+  }
+  for (std::size_t n = 0; n < S; ++n)
+    for (int i = 0; i < N; ++i) {
+      const std::size_t at = n * N + std::size_t(i);
+      const double d2 = tg[at] / out.g_mean + o.alpha * tf[at] / out.f_mean + o.beta * th[at] / out.h_mean;  // eq. 5
+      if (d2 < out.d2[std::size_t(i)]) {
+        out.d2[std::size_t(i)] = d2;
+        out.g[std::size_t(i)] = tg[at];
+        out.f[std::size_t(i)] = tf[at];
+        out.h[std::size_t(i)] = th[at];
+      }
+    }
   return out;
 }
 

@@ -80,6 +80,7 @@ TEST_CASE("edit: eq. 5 distance and the soft selection", "[edit][selection]") {
   Model m = test::synthetic_model(12, 10, 3, 3, 11);
   SoftSelectOptions o;
   o.seeds = {{4, 5}};
+  o.normalize = false;  // the literal eq. 5 first
   const AppearanceDistance d = appearance_distance(m, o);
   const int seed = 5 * 12 + 4;
   CHECK(d.d2[seed] == 0);
@@ -109,12 +110,18 @@ TEST_CASE("edit: eq. 5 distance and the soft selection", "[edit][selection]") {
   CHECK(appearance_distance(m, o).d2[y] == Approx(d.g[y] + 2 * d.f[y]).epsilon(1e-12));
 
   o.alpha = o.beta = 1;
+  o.normalize = true;  // each term over its mean
+  const AppearanceDistance dn = appearance_distance(m, o);
+  CHECK(dn.d2[y] == Approx(d.g[y] / dn.g_mean + d.f[y] / dn.f_mean + d.h[y] / dn.h_mean).epsilon(1e-12));
+  double mg = 0;
+  for (double v : dn.g) mg += v;
+  CHECK(dn.g_mean == Approx(mg / m.points()).epsilon(1e-12));
   const Selection s = soft_selection(m, o);
   REQUIRE(s.weight.size() == std::size_t(m.points()));
   CHECK(s.weight[seed] == 1.0f);
   double dmax = 0;
-  for (double v : d.d2) dmax = std::max(dmax, std::sqrt(v));
-  CHECK(s.weight[y] == Approx(1 - std::sqrt(d.d2[y]) / dmax).epsilon(1e-6));  // linear in the normalised distance
+  for (double v : dn.d2) dmax = std::max(dmax, std::sqrt(v));
+  CHECK(s.weight[y] == Approx(1 - std::sqrt(dn.d2[y]) / dmax).epsilon(1e-6));  // linear in the normalised distance
   o.falloff = 0.25;
   const Selection narrow = soft_selection(m, o);
   CHECK(narrow.count(m.points()) < s.count(m.points()));

@@ -57,6 +57,7 @@ void add_bench_command(CLI::App& app) {
   peak->callback([pa] { run_peak(*pa); });
   add_bench_nmf(*bench);
   add_bench_acquire(*bench);
+  add_bench_edit(*bench);
 }
 
 }  // namespace lucent::cli

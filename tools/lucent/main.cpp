@@ -21,6 +21,8 @@ int main(int argc, char** argv) {
   lucent::cli::add_fit_command(app);
   lucent::cli::add_eval_command(app);
   lucent::cli::add_acquire_command(app);
+  lucent::cli::add_edit_command(app);
+  lucent::cli::add_view_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
