@@ -25,9 +25,9 @@ struct TextureSet {
   TextureImage albedo;             ///< A_x (dimensionless)
   TextureImage range;              ///< mu_x in mm
   /// Per image and channel, the largest change that counts as "unchanged" when the textures come
-  /// back: 0 for EXR (exact), half a 16-bit step times the image's scale for PNG. Points whose
-  /// value differs by no more keep the model's exact value.
-  float tolerance_scale = 0;  ///< multiplies each image's scale (0 for EXR, 0.5 / 65535 for PNG)
+  /// back: 0 for EXR (exact), 0.6 of a PNG step (half a step of quantisation plus rounding) times
+  /// the image's scale for PNG. Points whose value differs by no more keep the model's exact value.
+  float tolerance_scale = 0;  ///< multiplies each image's scale (0 for EXR, 0.6 / 65535 for 16-bit PNG)
   std::vector<std::array<float, kChannels>> F_scale, H_scale;
   std::array<float, kChannels> albedo_scale{}, range_scale{};
 };

@@ -61,7 +61,13 @@ EditReport block_exact(Session& s, const StrokeEdit& e, const Selection& sel) {
     }
   }
   s.m = std::move(out);
-  s.rebuild_all();  // the albedo drops by the blocked share: block absorbs, it is not renormalised
+  // f_i . h_{i+d} changed only for labelled points (their F row moved to a side's copy) and next to
+  // the band (its H is scaled), i.e. within `reach`: only those rows are recomputed. The albedo
+  // drops by the blocked share: block absorbs, it is not renormalised.
+  std::vector<int> touched;
+  for (int i = 0; i < s.m.points(); ++i)
+    if (st.distance({double(i % W), double(i / W)}) <= reach) touched.push_back(i);
+  s.refresh_points(touched);
   return r;
 }
 

@@ -3,6 +3,7 @@
 // band geometry, edit/stroke.hpp) by alternating non-negative least squares on the relative change
 // of every window pair, every other point fixed. Compact (T unchanged) but approximate: near the
 // stroke each side has about half the terms to itself (docs/editing.md "Block").
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -171,34 +172,37 @@ PairTable make_pairs(const Model& m, const Region& g, int c, const std::vector<f
 }
 
 // One half step: for every Omega point p, x_p = argmin_{x >= 0} sum_k w_k (x . y_{p+d_k} - t_k)^2
-// with the other factor's vectors y fixed (`rows`), targets and weights from the pair table.
+// with the other factor's vectors y fixed (`rows`), targets and weights from the pair table. The
+// normal equations come from one GEMM per point (Y^T Y of the weighted rows).
 template <class Y, class Out>
 void half_step(const Model& m, const Region& g, int T, int threads, const std::vector<float>& tgt,
                const std::vector<float>& wgt, Y rows, Out out) {
   const int W = m.width(), K = m.window().size();
   const Window win = m.window();
   parallel_for(static_cast<int>(g.points.size()), threads, [&](int b, int e) {
+    Eigen::MatrixXf Yw(K, T);
+    Eigen::VectorXf tw(K);
     std::vector<double> G(static_cast<std::size_t>(T) * T), rhs(static_cast<std::size_t>(T)), x(static_cast<std::size_t>(T)),
         gx(static_cast<std::size_t>(T));
     for (int n = b; n < e; ++n) {
       const int p = g.points[std::size_t(n)], px = p % W, py = p / W;
-      std::fill(G.begin(), G.end(), 0.0);
-      std::fill(rhs.begin(), rhs.end(), 0.0);
+      int rowsn = 0;
       for (int k = 0; k < K; ++k) {
         const std::size_t at = std::size_t(n) * K + k;
-        const double w = wgt[at];
-        if (!(w > 0)) continue;
+        if (!(wgt[at] > 0)) continue;
+        const float sw = std::sqrt(wgt[at]);
         const float* y = rows((py + win.dy(k)) * W + px + win.dx(k));
-        const double wt = w * tgt[at];
-        for (int t = 0; t < T; ++t) {
-          const double wy = w * y[t];
-          double* row = G.data() + std::size_t(t) * T;
-          for (int u = t; u < T; ++u) row[u] += wy * y[u];
-          rhs[std::size_t(t)] += wt * y[t];
-        }
+        for (int t = 0; t < T; ++t) Yw(rowsn, t) = sw * y[t];
+        tw(rowsn) = sw * tgt[at];
+        ++rowsn;
       }
-      for (int t = 0; t < T; ++t)
-        for (int u = 0; u < t; ++u) G[std::size_t(t) * T + u] = G[std::size_t(u) * T + t];
+      const auto Yv = Yw.topRows(rowsn);
+      const Eigen::MatrixXf Gf = Yv.transpose() * Yv;
+      const Eigen::VectorXf bf = Yv.transpose() * tw.head(rowsn);
+      for (int t = 0; t < T; ++t) {
+        rhs[std::size_t(t)] = bf(t);
+        for (int u = 0; u < T; ++u) G[std::size_t(t) * T + u] = Gf(t, u);
+      }
       float* o = out(p);
       for (int t = 0; t < T; ++t) x[std::size_t(t)] = o[t];
       nn_solve(G, rhs, T, x, gx);
@@ -240,7 +244,9 @@ EditReport block_refit(Session& s, const StrokeEdit& e, const Selection& sel) {
     return r;
   }
   for (int c = 0; c < kChannels; ++c) refit_channel(s.m, g, c, s.m.factors(c), e.sweeps, s.threads());
-  s.rebuild_all();  // the albedo drops by the blocked share: block absorbs, it is not renormalised
+  // F rows and H columns of the region changed: every point with a region point in its window.
+  // The albedo drops by the blocked share: block absorbs, it is not renormalised.
+  s.refresh_points(s.dilate(g.points));
   return r;
 }
 

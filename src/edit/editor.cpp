@@ -66,6 +66,27 @@ void Session::resum(int c, const std::vector<int>& points) {
   });
 }
 
+void Session::refresh_points(const std::vector<int>& points) {
+  for (int c = 0; c < kChannels; ++c) {
+    prof[std::size_t(c)]->refresh(points, opt.threads);
+    resum(c, points);
+  }
+}
+
+std::vector<int> Session::dilate(const std::vector<int>& points) const {
+  const int W = m.width(), H = m.height(), R = m.radius();
+  std::vector<char> mark(static_cast<std::size_t>(m.points()), 0);
+  for (int p : points) {
+    const int x = p % W, y = p / W;
+    for (int yy = std::max(0, y - R); yy <= std::min(H - 1, y + R); ++yy)
+      for (int xx = std::max(0, x - R); xx <= std::min(W - 1, x + R); ++xx) mark[std::size_t(yy) * W + xx] = 1;
+  }
+  std::vector<int> out;
+  for (int i = 0; i < m.points(); ++i)
+    if (mark[std::size_t(i)]) out.push_back(i);
+  return out;
+}
+
 void Session::refresh(int c, int i) {
   const double s = sum[std::size_t(c)][std::size_t(i)];
   maps.albedo[std::size_t(c)][std::size_t(i)] = double(m.edits.albedo(c, i)) * pitch2() * s;

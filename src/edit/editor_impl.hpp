@@ -25,6 +25,12 @@ struct Session {
   /// Profile tables and sums of channel c for every point (after F, H, T or knots changed).
   void rebuild(int c);
   void rebuild_all();
+  /// After F rows / H columns changed (T may have grown): recomputes the profile tables and sums
+  /// of the listed points only, every channel. The caller lists every point whose f_i . h_{i+d}
+  /// changed (dilate() the changed points by the window when H columns changed).
+  void refresh_points(const std::vector<int>& points);
+  /// The points within the window (|x - x'|_inf <= R) of any listed point, sorted.
+  std::vector<int> dilate(const std::vector<int>& points) const;
   /// Sums of the listed points of channel c at their current range scale (after s changed).
   void resum(int c, const std::vector<int>& points);
   /// A_x and mu_x of point i of channel c from the sums and the albedo map.

@@ -10,6 +10,19 @@
 
 namespace lucent::edit {
 
+namespace {
+// f . h in float with eight independent partial sums: without -ffast-math a single running sum
+// is one long dependency chain (neither pipelined nor vectorised); T terms of similar size.
+inline float dot(const float* a, const float* b, int n) {
+  float s[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  int t = 0;
+  for (; t + 8 <= n; t += 8)
+    for (int l = 0; l < 8; ++l) s[l] += a[t + l] * b[t + l];
+  for (; t < n; ++t) s[0] += a[t] * b[t];
+  return ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]));
+}
+}  // namespace
+
 void hats_sorted(const RadialKnots& knots, const double* r, int n, RadialKnots::Hat* out) {
   const int S = knots.size();
   const std::vector<float>& k = knots.radii();
@@ -43,6 +56,8 @@ WindowRadii::WindowRadii(const Window& win, const RadialKnots& knots) {
   for (int k = 0; k < K; ++k)
     distinct_index[std::size_t(k)] = static_cast<int>(
         std::lower_bound(distinct.begin(), distinct.end(), radius[std::size_t(k)]) - distinct.begin());
+  radius_f.assign(radius.begin(), radius.end());
+  for (double r : distinct) hat_distinct.push_back(knots.hat(r));
 }
 
 ChannelProfiles::ChannelProfiles(const Model& m, int c, bool cache, int threads)
@@ -84,10 +99,22 @@ void ChannelProfiles::compute_row(int i, float* out) const {
   for (int dy = std::max(-R_, -y); dy <= std::min(R_, H_ - 1 - y); ++dy)
     for (int dx = std::max(-R_, -x); dx <= std::min(R_, W_ - 1 - x); ++dx) {
       const float* h = Ht_.data() + (std::size_t(y + dy) * W_ + (x + dx)) * T_;
-      float s = 0;  // float accumulation vectorises; T terms of similar size (as fit/recon.hpp)
-      for (int t = 0; t < T_; ++t) s += fi[t] * h[t];
-      out[(dy + R_) * side + dx + R_] = s;
+      out[(dy + R_) * side + dx + R_] = dot(fi, h, T_);
     }
+}
+
+void ChannelProfiles::refresh(const std::vector<int>& rows, int threads) {
+  T_ = m_.terms();
+  if (subedit_) return;
+  const Factors& f = m_.factors(c_);
+  const int N = m_.points();
+  Ht_.assign(std::size_t(N) * T_, 0.0f);
+  for (int t = 0; t < T_; ++t)
+    for (int j = 0; j < N; ++j) Ht_[std::size_t(j) * T_ + t] = f.h(t, j);
+  if (cache_.empty()) return;
+  parallel_for(static_cast<int>(rows.size()), threads, [&](int b, int e) {
+    for (int n = b; n < e; ++n) compute_row(rows[std::size_t(n)], cache_.data() + std::size_t(rows[std::size_t(n)]) * K_);
+  });
 }
 
 void ChannelProfiles::scale_row(int i, float factor) {
@@ -110,6 +137,9 @@ ChannelProfiles::Scratch ChannelProfiles::scratch() const {
   w.r.resize(nd);
   w.g.resize(nd);
   w.hats.resize(nd);
+  w.ox.resize(static_cast<std::size_t>(2 * R_ + 1));
+  w.tx.resize(static_cast<std::size_t>(2 * R_ + 1));
+  w.row.assign(static_cast<std::size_t>(2 * R_ + 3), 0.0f);
   return w;
 }
 
@@ -126,54 +156,71 @@ ChannelProfiles::Sums ChannelProfiles::sums(int i, double s, Scratch& w) const {
       compute_row(i, w.q.data());
   }
   Sums out;
+  // G per distinct radius |d| / s (171 values for R = 17) instead of per window entry.
+  const int nd = static_cast<int>(radii_.distinct.size());
+  float* g = w.g.data();
   if (s == 1.0) {
-    // P(d) = G(|d|) f_i . h_{i+d}: the hats of the window serve every point.
-    for (int dy = y_lo; dy <= y_hi; ++dy)
+    for (int j = 0; j < nd; ++j) g[j] = static_cast<float>(g_at(v, radii_.hat_distinct[std::size_t(j)]));
+  } else {
+    for (int j = 0; j < nd; ++j) w.r[std::size_t(j)] = radii_.distinct[std::size_t(j)] / s;
+    hats_sorted(m_.knots(), w.r.data(), nd, w.hats.data());
+    for (int j = 0; j < nd; ++j) g[j] = static_cast<float>(g_at(v, w.hats[std::size_t(j)]));
+  }
+  const int* di = radii_.distinct_index.data();
+  const float* rad = radii_.radius_f.data();
+  if (s == 1.0) {
+    // P(d) = G(|d|) f_i . h_{i+d}.
+    for (int dy = y_lo; dy <= y_hi; ++dy) {
+      const int kb = (dy + R_) * side + R_;
+      float rs[2] = {0, 0}, rf[2] = {0, 0};  // two chains: independent adds pipeline
       for (int dx = x_lo; dx <= x_hi; ++dx) {
-        const int k = (dy + R_) * side + dx + R_;
-        const double p = g_at(v, radii_.hat[std::size_t(k)]) * (subedit_ ? 1.0 : double(q[k]));
-        out.sum += p;
-        out.first += radii_.radius[std::size_t(k)] * p;
+        const float p = g[di[kb + dx]] * (subedit_ ? 1.0f : q[kb + dx]);
+        rs[dx & 1] += p;
+        rf[dx & 1] += rad[kb + dx] * p;
       }
+      out.sum += double(rs[0]) + rs[1];
+      out.first += double(rf[0]) + rf[1];
+    }
     return out;
   }
-  // P'(d) = 1/s^2 G(|d|/s) (f_i . h)(x + d/s): G per distinct radius, bilinear weights per row and
-  // column (the same arithmetic as Model::profile, which samples H bilinearly at x + d/s).
-  const int nd = static_cast<int>(radii_.distinct.size());
-  double* g = w.g.data();
-  for (int j = 0; j < nd; ++j) w.r[std::size_t(j)] = radii_.distinct[std::size_t(j)] / s;
-  hats_sorted(m_.knots(), w.r.data(), nd, w.hats.data());
-  for (int j = 0; j < nd; ++j) g[j] = g_at(v, w.hats[std::size_t(j)]);
-  const double inv = 1.0 / s, inv2 = inv * inv, lim = R_ + 1e-9;
-  auto q_at = [&](int ox, int oy) -> double {  // relative offset, 0 beyond the window / sample
-    if (ox < -R_ || ox > R_ || oy < -R_ || oy > R_) return 0.0;
-    return q[(oy + R_) * side + ox + R_];
-  };
-  for (int dy = y_lo; dy <= y_hi; ++dy) {
-    const double ey = dy * inv;
-    if (std::fabs(ey) > lim) continue;
-    const double fy = std::floor(y + ey);
-    const int oy = static_cast<int>(fy) - y;
-    const double ty = (y + ey) - fy;
-    for (int dx = x_lo; dx <= x_hi; ++dx) {
-      const double ex = dx * inv;
-      if (std::fabs(ex) > lim) continue;
-      const int k = (dy + R_) * side + dx + R_;
-      const double gk = g[radii_.distinct_index[std::size_t(k)]];
-      if (gk == 0) continue;
-      double qv = 1.0;
-      if (!subedit_) {
-        const double fx = std::floor(x + ex);
-        const int ox = static_cast<int>(fx) - x;
-        const double tx = (x + ex) - fx;
-        qv = (1 - ty) * ((1 - tx) * q_at(ox, oy) + (tx != 0 ? tx * q_at(ox + 1, oy) : 0.0));
-        if (ty != 0) qv += ty * ((1 - tx) * q_at(ox, oy + 1) + (tx != 0 ? tx * q_at(ox + 1, oy + 1) : 0.0));
-      }
-      const double p = inv2 * gk * qv;
-      out.sum += p;
-      out.first += radii_.radius[std::size_t(k)] * p;
-    }
+  // P'(d) = 1/s^2 G(|d|/s) (f_i . h)(x + d/s), H bilinear as in Model::profile: the column weights
+  // are the same in every row, and each row of the window first blends its two rows of q.
+  const double inv = 1.0 / s, lim = R_ + 1e-9;
+  const int reach = static_cast<int>(std::floor(lim * s));  // |dx| <= reach  <=>  |dx / s| <= R
+  const int xa = std::max(x_lo, -reach), xb = std::min(x_hi, reach);
+  const int ya = std::max(y_lo, -reach), yb = std::min(y_hi, reach);
+  int* ox = w.ox.data();
+  float* tx = w.tx.data();
+  for (int dx = xa; dx <= xb; ++dx) {
+    const double ex = x + dx * inv, fx = std::floor(ex);
+    ox[dx - xa] = static_cast<int>(fx) - x + R_ + 1;  // index into the padded row
+    tx[dx - xa] = static_cast<float>(ex - fx);
   }
+  float* row = w.row.data();  // q blended over y, offsets -R-1 .. R+1 (zero at both ends)
+  for (int dy = ya; dy <= yb; ++dy) {
+    const double ey = y + dy * inv, fy = std::floor(ey);
+    const int oy = static_cast<int>(fy) - y;
+    const float ty = static_cast<float>(ey - fy);
+    if (!subedit_) {
+      const float* q0 = oy >= -R_ && oy <= R_ ? q + (oy + R_) * side : nullptr;
+      const float* q1 = oy + 1 >= -R_ && oy + 1 <= R_ && ty != 0 ? q + (oy + 1 + R_) * side : nullptr;
+      for (int j = 0; j < side; ++j)
+        row[j + 1] = (q0 ? (1 - ty) * q0[j] : 0.0f) + (q1 ? ty * q1[j] : 0.0f);
+    }
+    const int kb = (dy + R_) * side + R_;
+    float rs[2] = {0, 0}, rf[2] = {0, 0};
+    for (int dx = xa; dx <= xb; ++dx) {
+      const int n = dx - xa;
+      const float qv = subedit_ ? 1.0f : (1 - tx[n]) * row[ox[n]] + tx[n] * row[ox[n] + 1];
+      const float p = g[di[kb + dx]] * qv;
+      rs[dx & 1] += p;
+      rf[dx & 1] += rad[kb + dx] * p;
+    }
+    out.sum += double(rs[0]) + rs[1];
+    out.first += double(rf[0]) + rf[1];
+  }
+  out.sum *= inv * inv;
+  out.first *= inv * inv;
   return out;
 }
 

@@ -16,6 +16,8 @@ struct WindowRadii {
   std::vector<double> distinct;      ///< the distinct radii, ascending
   std::vector<int> distinct_index;   ///< k -> index into `distinct`
   std::vector<RadialKnots::Hat> hat;  ///< hats at |d_k| (range scale 1)
+  std::vector<RadialKnots::Hat> hat_distinct;  ///< hats at the distinct radii (range scale 1)
+  std::vector<float> radius_f;                 ///< |d_k| as float
   WindowRadii(const Window& win, const RadialKnots& knots);
 };
 
@@ -31,8 +33,9 @@ class ChannelProfiles {
   };
   /// Per-thread working memory of sums().
   struct Scratch {
-    std::vector<float> q;
-    std::vector<double> r, g;
+    std::vector<float> q, g, tx, row;
+    std::vector<double> r;
+    std::vector<int> ox;
     std::vector<RadialKnots::Hat> hats;
   };
   Scratch scratch() const;
@@ -42,6 +45,9 @@ class ChannelProfiles {
   void q_row(int i, float* out) const;
   /// Multiplies the cached row of point i by `factor` (after its F row was scaled).
   void scale_row(int i, float factor);
+  /// After the model's factors changed (T too): re-reads H and recomputes the cached rows of the
+  /// listed points (those whose f_i . h_{i+d} changed).
+  void refresh(const std::vector<int>& rows, int threads);
   bool cached() const { return !cache_.empty(); }
 
  private:
@@ -49,7 +55,7 @@ class ChannelProfiles {
   void compute_row(int i, float* out) const;
 
   const Model& m_;
-  int c_, W_, H_, R_, K_, T_, S_;
+  int c_, W_, H_, R_, K_, T_, S_;  // T_ follows the model (refresh)
   bool subedit_;
   WindowRadii radii_;
   std::vector<float> Ht_;     ///< H transposed, [j][t]

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "edit/parallel.hpp"
+#include "edit/profiles.hpp"
 #include "lucent/edit.hpp"
 #include "lucent/error.hpp"
 
@@ -20,7 +21,7 @@ constexpr double kGLu[3] = {0.1127016653792583, 0.5, 0.8872983346207417};
 constexpr double kGLw[3] = {0.2777777777777778, 0.4444444444444444, 0.2777777777777778};
 
 // Quadrature of int_0^{R sqrt 2} (.)^2 r dr with r in mm: nodes (pixels) and weights (mm^2), on
-// each knot segment split in four (so range-edited profiles, whose knots move, stay well resolved).
+// each knot segment split in two (so range-edited profiles, whose knots move, stay well resolved).
 struct RadialQuadrature {
   std::vector<double> r, w;
   RadialQuadrature(const RadialKnots& knots, double r_max_px, double pitch) {
@@ -29,8 +30,8 @@ struct RadialQuadrature {
       if (knots.radius(s) < r_max_px) edges.push_back(knots.radius(s));
     edges.push_back(r_max_px);
     for (std::size_t e = 0; e + 1 < edges.size(); ++e)
-      for (int q = 0; q < 4; ++q) {
-        const double a = edges[e] + (edges[e + 1] - edges[e]) * q / 4, b = edges[e] + (edges[e + 1] - edges[e]) * (q + 1) / 4;
+      for (int q = 0; q < 2; ++q) {
+        const double a = edges[e] + (edges[e + 1] - edges[e]) * q / 2, b = edges[e] + (edges[e + 1] - edges[e]) * (q + 1) / 2;
         for (int g = 0; g < 3; ++g) {
           const double rr = a + (b - a) * kGLu[g];
           r.push_back(rr);
@@ -66,13 +67,35 @@ AppearanceDistance appearance_distance(const Model& m, const SoftSelectOptions& 
   // sqrt(w_q) G'_x(r_q) per point, channel and node: the radial term is then a Euclidean distance.
   // G' includes the edit maps, a / s^2 G(r / s): the selection sees the current appearance.
   std::vector<float> g(std::size_t(N) * kChannels * Q);
+  // Hats of the nodes at range scale 1 are shared; edited points merge their scaled nodes.
+  std::vector<RadialKnots::Hat> hats1(static_cast<std::size_t>(Q));
+  edit::hats_sorted(m.knots(), quad.r.data(), Q, hats1.data());
+  const bool sub = m.kind() == ModelKind::SubEdit;
   edit::parallel_for(N, 0, [&](int b, int e) {
+    std::vector<RadialKnots::Hat> hs(static_cast<std::size_t>(Q));
+    std::vector<double> rs(static_cast<std::size_t>(Q));
     for (int i = b; i < e; ++i)
       for (int c = 0; c < kChannels; ++c) {
         const double a = m.edits.albedo(c, i), s = m.edits.range(c, i);
+        const RadialKnots::Hat* h = hats1.data();
+        if (s != 1.0) {
+          for (int q = 0; q < Q; ++q) rs[std::size_t(q)] = quad.r[std::size_t(q)] / s;
+          edit::hats_sorted(m.knots(), rs.data(), Q, hs.data());
+          h = hs.data();
+        }
+        const float* v = m.iso(c, i);
         float* gi = g.data() + (std::size_t(i) * kChannels + c) * Q;
-        for (int q = 0; q < Q; ++q)
-          gi[q] = static_cast<float>(std::sqrt(quad.w[std::size_t(q)]) * a / (s * s) * m.radial(c, i, quad.r[std::size_t(q)] / s));
+        for (int q = 0; q < Q; ++q) {
+          // Model::radial: ours interpolates P, SubEdit sqrt P.
+          double gv;
+          if (sub) {
+            const double u = h[q].w0 * std::sqrt(double(v[h[q].s])) + h[q].w1 * std::sqrt(double(v[h[q].s + 1]));
+            gv = u * u;
+          } else {
+            gv = std::max(0.0, double(h[q].w0) * v[h[q].s] + double(h[q].w1) * v[h[q].s + 1]);
+          }
+          gi[q] = static_cast<float>(std::sqrt(quad.w[std::size_t(q)]) * a / (s * s) * gv);
+        }
       }
   });
   AppearanceDistance out;

@@ -123,7 +123,8 @@ void read_one(const std::string& dir, const std::string& file, const std::string
   if (format == "png") {
     const int bits = png_bit_depth(path);
     if (bits != 8 && bits != 16) throw InputError(path, "header", "not an 8- or 16-bit PNG");
-    tex.tolerance_scale = std::max(tex.tolerance_scale, static_cast<float>(0.5 / (bits == 16 ? 65535.0 : 255.0)));
+    // 0.6 of a step: the quantisation error is half a step, plus float rounding of value * scale.
+    tex.tolerance_scale = std::max(tex.tolerance_scale, static_cast<float>(0.6 / (bits == 16 ? 65535.0 : 255.0)));
     if (bits == 8 && warnings) warnings->push_back(path + ": 8-bit PNG (16 bits keep 256 times more precision)");
     im = read_png(path);
   } else {

@@ -73,6 +73,18 @@ void check_profiles_untouched(const Model& before, const Model& after, const Sel
   }
 }
 
+// The session's incrementally updated maps equal a fresh computation (cached and uncached).
+void check_session_maps(const Editor& e) {
+  EditorOptions o;
+  o.cache_bytes = 0;
+  const AppearanceMaps fresh = Editor(e.model(), o).maps();
+  for (int c = 0; c < kChannels; ++c)
+    for (int i = 0; i < e.model().points(); ++i) {
+      REQUIRE(e.maps().albedo[c][i] == Approx(fresh.albedo[c][i]).epsilon(1e-5));
+      REQUIRE(e.maps().range_mm[c][i] == Approx(fresh.range_mm[c][i]).epsilon(1e-5));
+    }
+}
+
 }  // namespace
 
 TEST_CASE("edit: albedo set and scale, clamped to 1, identity and a then 1/a", "[edit][ops]") {
@@ -281,6 +293,7 @@ TEST_CASE("edit: a blocking stroke blocks across and leaves clear pairs (exact m
     CHECK(bm.crossing_pairs > 1000);
     CHECK(bm.crossing_mean_ratio <= 1 - 0.8 * s);
     CHECK(bm.clear_near_mean_change < 1e-6);  // exactly unchanged up to float rounding
+    check_session_maps(e);
   }
   st.strength = 0;
   Editor id(m0);
@@ -304,6 +317,7 @@ TEST_CASE("edit: the refit method blocks at the model's T", "[edit][ops][block]"
                          << bm.clear_near_mean_change);
   CHECK(bm.crossing_mean_ratio <= 0.2);
   CHECK(bm.clear_mean_change < 0.02);
+  check_session_maps(e);
 }
 
 TEST_CASE("edit: SubEdit models take albedo and range edits, F/H operations refuse them", "[edit][ops]") {

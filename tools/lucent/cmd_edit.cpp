@@ -105,7 +105,8 @@ void run_edit(const EditArgs& a) {
     return read_texture_folder(dir, format, w, h, t, &warnings);
   };
   in.write_textures = [&](const std::string& dir, const TextureSet& tex) {
-    for (const std::string& f : texture_folder_files(tex)) files.output((std::filesystem::path(dir) / f).string(), dir);
+    for (const std::string& f : texture_folder_files(tex))
+      if (f != "textures.json") files.output((std::filesystem::path(dir) / f).string(), dir);  // declared up front
     files.check();  // the file names depend on T at this step: checked now, before writing
     write_texture_folder(dir, tex, [&](const std::string& p) { return files.stage(p); });
   };
