@@ -20,7 +20,7 @@ namespace {
 // Relative weights of the pair classes: crossing pairs only need to drop to 1 - s (the fit
 // over-achieves at full weight), pairs grazing the band (within 2 pixels, the brush footprint)
 // are the hardest to fit and the least constrained by the criterion.
-constexpr double kCrossWeight = 0.25, kGrazeWeight = 0.1;
+constexpr double kCrossWeight = 0.5, kGrazeWeight = 0.1;
 
 // argmin_{x >= 0} x^T G x - 2 b^T x by projected Gauss-Seidel, warm-started at x.
 void nn_solve(const std::vector<double>& G, const std::vector<double>& b, int T, std::vector<double>& x,

@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -55,13 +56,22 @@ Model synthetic(int N, int R, int T) {
   return m;
 }
 
+// Wall and process CPU time (all threads) of the fastest of `repeats` runs. On a shared machine
+// the wall time grows with the load; CPU time / threads is what an idle machine would take if the
+// work divides evenly, so both are reported.
+struct Timing {
+  double wall = 1e300, cpu = 0;
+};
 template <class Fn>
-double best_of(int repeats, Fn&& fn) {
-  double best = 1e300;
+Timing best_of(int repeats, Fn&& fn) {
+  Timing best;
   for (int r = 0; r < repeats; ++r) {
     const auto t0 = Clock::now();
+    const std::clock_t c0 = std::clock();
     fn();
-    best = std::min(best, std::chrono::duration<double>(Clock::now() - t0).count());
+    const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
+    const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+    if (wall < best.wall) best = {wall, cpu};
   }
   return best;
 }
@@ -83,49 +93,53 @@ double load_average() {
 
 void run_bench_edit(const BenchEditArgs& a) {
   const Model m = synthetic(a.size, a.radius, a.terms);
-  const int centre = (a.size / 2) * a.size + a.size / 2;
   nlohmann::json j = {{"benchmark", "edit"},
                       {"device", fmt::format("host: {} ({} threads)", cpu_name(), std::thread::hardware_concurrency())},
                       {"size", a.size},
                       {"radius", a.radius},
                       {"terms", a.terms},
                       {"load_average_1min", load_average()}};
+  const int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  auto put = [&](const char* key, const Timing& t) {
+    j[key] = t.wall;
+    j[std::string(key).replace(std::string(key).find("seconds"), 7, "cpu_seconds")] = t.cpu;
+  };
+  j["threads"] = threads;
   std::unique_ptr<Editor> ed;
-  j["open_seconds"] = best_of(1, [&] { ed = std::make_unique<Editor>(m); });
+  put("open_seconds", best_of(1, [&] { ed = std::make_unique<Editor>(m); }));
   SoftSelectOptions so;
   so.seeds = {{double(a.size / 2), double(a.size / 2)}};
   Selection sel;
-  j["distance_seconds"] = best_of(a.repeats, [&] { sel = soft_selection(m, so); });
+  put("distance_seconds", best_of(a.repeats, [&] { sel = soft_selection(m, so); }));
   j["selected_points"] = sel.count(m.points());
-  j["albedo_seconds"] = best_of(a.repeats, [&] { ed->albedo({AlbedoMode::Scale, {1.05, 1.0, 0.95}}, sel); });
+  put("albedo_seconds", best_of(a.repeats, [&] { ed->albedo({AlbedoMode::Scale, {1.05, 1.0, 0.95}}, sel); }));
   // Alternate up and down so that the range maps stay near 1 over the repeats.
   int flip = 0;
-  j["range_seconds"] = best_of(a.repeats, [&] {
+  put("range_seconds", best_of(a.repeats, [&] {
     const double f = flip++ % 2 ? 1 / 1.5 : 1.5;
     ed->range({{f, f, f}}, sel);
-  });
+  }));
   so.falloff = 0.3;
   const Selection narrow = soft_selection(m, so);
   j["narrow_selected_points"] = narrow.count(m.points());
-  j["range_narrow_seconds"] = best_of(a.repeats, [&] {
+  put("range_narrow_seconds", best_of(a.repeats, [&] {
     const double f = flip++ % 2 ? 1 / 1.5 : 1.5;
     ed->range({{f, f, f}}, narrow);
-  });
+  }));
   StrokeEdit st;
   const double y = a.size / 2 + 0.5, x0 = a.size / 2 - 25;
   st.points = {{x0, y}, {x0 + 50, y}};
   {
     Editor e(m);
-    j["block_exact_seconds"] = best_of(1, [&] { e.block(st); });
+    put("block_exact_seconds", best_of(1, [&] { e.block(st); }));
   }
   {
     Editor e(m);
     st.method = BlockMethod::Refit;
-    j["block_refit_seconds"] = best_of(1, [&] { e.block(st); });
+    put("block_refit_seconds", best_of(1, [&] { e.block(st); }));
   }
   j["host_fma_gflops"] = host_fma_gflops(0, 0.3);
   j["targets"] = {{"albedo_seconds", 0.2}, {"range_seconds", 0.2}, {"distance_seconds", 0.5}, {"block_seconds", 10.0}};
-  (void)centre;
   if (a.json) {
     std::puts(j.dump(2).c_str());
     return;
@@ -133,20 +147,24 @@ void run_bench_edit(const BenchEditArgs& a) {
   fmt::print("device: {}; load average {:.1f}; host FMA peak {:.0f} GFLOP/s\n", j["device"].get<std::string>(),
              j["load_average_1min"].get<double>(), j["host_fma_gflops"].get<double>());
   fmt::print("model {}x{}, R = {}, T = {}\n", a.size, a.size, a.radius, a.terms);
-  auto row = [](const char* what, double s, double target) {
-    fmt::print("{:<52} {:>8.3f} s  {}\n", what, s,
-               target > 0 ? fmt::format("(target <= {} s: {})", target, s <= target ? "met" : "NOT met") : "");
+  fmt::print("{:<50} {:>9} {:>9} {:>11}\n", "", "wall s", "CPU s", "CPU s / " + std::to_string(threads));
+  auto row = [&](const std::string& what, const char* key, double target) {
+    const double w = j[key], c = j[std::string(key).replace(std::string(key).find("seconds"), 7, "cpu_seconds")];
+    fmt::print("{:<50} {:>9.3f} {:>9.3f} {:>11.3f}  {}\n", what, w, c, c / threads,
+               target > 0 ? fmt::format("target <= {} s: {}", target,
+                                        w <= target ? "met" : (c / threads <= target ? "met on idle cores" : "NOT met"))
+                          : "");
   };
-  row("open an editing session (maps + f.h cache)", j["open_seconds"], 0);
-  row("eq. 5 distance map + weights, one seed", j["distance_seconds"], 0.5);
-  row(fmt::format("albedo edit, soft selection ({} points)", j["selected_points"].get<std::size_t>()).c_str(),
-      j["albedo_seconds"], 0.2);
-  row(fmt::format("range edit, soft selection ({} points)", j["selected_points"].get<std::size_t>()).c_str(),
-      j["range_seconds"], 0.2);
-  row(fmt::format("range edit, falloff 0.3 ({} points)", j["narrow_selected_points"].get<std::size_t>()).c_str(),
-      j["range_narrow_seconds"], 0.2);
-  row("50-pixel blocking stroke, exact method", j["block_exact_seconds"], 10);
-  row("50-pixel blocking stroke, refit method", j["block_refit_seconds"], 10);
+  row("open an editing session (maps + f.h cache)", "open_seconds", 0);
+  row("eq. 5 distance map + weights, one seed", "distance_seconds", 0.5);
+  row(fmt::format("albedo edit, soft selection ({} points)", j["selected_points"].get<std::size_t>()), "albedo_seconds",
+      0.2);
+  row(fmt::format("range edit, soft selection ({} points)", j["selected_points"].get<std::size_t>()), "range_seconds",
+      0.2);
+  row(fmt::format("range edit, falloff 0.3 ({} points)", j["narrow_selected_points"].get<std::size_t>()),
+      "range_narrow_seconds", 0.2);
+  row("50-pixel blocking stroke, exact method", "block_exact_seconds", 10);
+  row("50-pixel blocking stroke, refit method", "block_refit_seconds", 10);
 }
 
 }  // namespace

@@ -31,8 +31,21 @@ namespace {
 struct EditArgs {
   std::string model, output, recipe, selection_out;
   std::vector<std::string> steps;
-  bool reset = false, json = false, quiet = false;
+  bool reset = false, json = false, quiet = false, measure_block = false;
 };
+
+nlohmann::json block_json(const BlockMeasure& b, double strength) {
+  return {{"crossing_pairs", b.crossing_pairs},
+          {"crossing_mean_ratio", b.crossing_mean_ratio},
+          {"crossing_energy_ratio", b.crossing_energy_ratio},
+          {"crossing_target", 1 - 0.8 * strength},
+          {"clear_pairs", b.clear_pairs},
+          {"clear_mean_change", b.clear_mean_change},
+          {"clear_near_pairs", b.clear_near_pairs},
+          {"clear_near_mean_change", b.clear_near_mean_change},
+          {"clear_near_max_change", b.clear_near_max_change},
+          {"clear_target", 0.02}};
+}
 
 std::string read_file(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
@@ -116,6 +129,7 @@ void run_edit(const EditArgs& a) {
   const int terms_before = model.terms();
   Editor editor(std::move(model));
   std::vector<EditReport> reports;
+  std::vector<nlohmann::json> measures(steps.size());
   Selection last_selection;
   {
     ProgressBar bar("edit", double(steps.size()), "steps", a.quiet || a.json);
@@ -123,8 +137,12 @@ void run_edit(const EditArgs& a) {
       bar.update(double(n) / double(steps.size()), steps[n].op);
       if (steps[n].selection.kind != SelectionSpec::Kind::All)
         last_selection = make_selection(steps[n].selection, editor.model(), in);
+      std::unique_ptr<Model> before_step;
+      if (a.measure_block && steps[n].op == "block") before_step = std::make_unique<Model>(editor.model());
       auto r = apply_recipe(editor, {steps[n]}, in);
       reports.push_back(std::move(r.front()));
+      if (before_step)
+        measures[n] = block_json(measure_block(*before_step, editor.model(), steps[n].stroke), steps[n].stroke.strength);
     }
     bar.done();
   }
@@ -160,14 +178,26 @@ void run_edit(const EditArgs& a) {
                             {"selected", reports[n].selected},
                             {"clamped", reports[n].clamped},
                             {"seconds", reports[n].seconds}});
+    for (std::size_t n = 0; n < steps.size(); ++n)
+      if (!measures[n].is_null()) j["steps"][n]["block_measure"] = measures[n];
     if (!a.selection_out.empty()) j["selection_out"] = a.selection_out;
     std::puts(j.dump(2).c_str());
     return;
   }
   fmt::print("edited {} ({}x{} points, T {} -> {}) -> {}\n", a.model, editor.model().width(), editor.model().height(),
              terms_before, editor.model().terms(), a.output);
-  for (std::size_t n = 0; n < steps.size(); ++n)
+  for (std::size_t n = 0; n < steps.size(); ++n) {
     fmt::print("  {:<28} {:>7} points selected  {:.3f} s\n", steps[n].where, reports[n].selected, reports[n].seconds);
+    if (measures[n].is_null()) continue;
+    const auto& b = measures[n];
+    fmt::print("    crossing pairs {}: mean R'/R {:.4f} (target <= {:.2f}), energy share {:.4f}\n",
+               b["crossing_pairs"].get<std::size_t>(), b["crossing_mean_ratio"].get<double>(),
+               b["crossing_target"].get<double>(), b["crossing_energy_ratio"].get<double>());
+    fmt::print("    clear pairs {}: mean |R'/R - 1| {:.5f}; near the stroke ({}) {:.5f}, max {:.4f} (target < 0.02)\n",
+               b["clear_pairs"].get<std::size_t>(), b["clear_mean_change"].get<double>(),
+               b["clear_near_pairs"].get<std::size_t>(), b["clear_near_mean_change"].get<double>(),
+               b["clear_near_max_change"].get<double>());
+  }
   print_stats("before", before);
   print_stats("after", after);
 }
@@ -187,6 +217,8 @@ void add_edit_command(CLI::App& app) {
   cmd->add_option("--recipe", a->recipe, "JSON recipe of steps, applied before the command-line steps");
   cmd->add_flag("--reset", a->reset, "Remove the albedo and range edit maps first");
   cmd->add_option("--selection-out", a->selection_out, "Write the last step's selection weights as a 16-bit PNG");
+  cmd->add_flag("--measure-block", a->measure_block,
+                "Measure each block step: mean R'/R of crossing pairs, change of pairs clear of the stroke");
   cmd->add_flag("--json", a->json, "Machine-readable report on stdout");
   cmd->add_flag("-q,--quiet", a->quiet, "No progress bar");
   cmd->callback([a] { run_edit(*a); });
