@@ -71,6 +71,7 @@ ChannelProfiles::ChannelProfiles(const Model& m, int c, bool cache, int threads)
       S_(m.knot_count()),
       subedit_(m.kind() == ModelKind::SubEdit || m.terms() == 0),
       radii_(m.window(), m.knots()) {
+  for (int k = 0; k + 1 < S_; ++k) inv_width_.push_back(1.0 / (m.knots().radius(k + 1) - m.knots().radius(k)));
   if (subedit_) return;
   const Factors& f = m.factors(c);
   const int N = m.points();
@@ -137,9 +138,9 @@ ChannelProfiles::Scratch ChannelProfiles::scratch() const {
   w.r.resize(nd);
   w.g.resize(nd);
   w.hats.resize(nd);
-  w.ox.resize(static_cast<std::size_t>(2 * R_ + 1));
-  w.tx.resize(static_cast<std::size_t>(2 * R_ + 1));
+  w.col.resize(static_cast<std::size_t>(2 * R_ + 1));
   w.row.assign(static_cast<std::size_t>(2 * R_ + 3), 0.0f);
+  w.lerp.assign(static_cast<std::size_t>(2 * R_ + 2), Scratch::Lerp{});
   return w;
 }
 
@@ -156,27 +157,47 @@ ChannelProfiles::Sums ChannelProfiles::sums(int i, double s, Scratch& w) const {
       compute_row(i, w.q.data());
   }
   Sums out;
-  // G per distinct radius |d| / s (171 values for R = 17) instead of per window entry.
+  // G per distinct radius |d| / s (171 values for R = 17) instead of per window entry, packed with
+  // G |d| for the first moment: one load per entry gives both.
   const int nd = static_cast<int>(radii_.distinct.size());
-  float* g = w.g.data();
+  Scratch::G2* g = w.g.data();
   if (s == 1.0) {
-    for (int j = 0; j < nd; ++j) g[j] = static_cast<float>(g_at(v, radii_.hat_distinct[std::size_t(j)]));
+    for (int j = 0; j < nd; ++j) {
+      const float gv = static_cast<float>(g_at(v, radii_.hat_distinct[std::size_t(j)]));
+      g[j] = {gv, gv * static_cast<float>(radii_.distinct[std::size_t(j)])};
+    }
   } else {
-    for (int j = 0; j < nd; ++j) w.r[std::size_t(j)] = radii_.distinct[std::size_t(j)] / s;
-    hats_sorted(m_.knots(), w.r.data(), nd, w.hats.data());
-    for (int j = 0; j < nd; ++j) g[j] = static_cast<float>(g_at(v, w.hats[std::size_t(j)]));
+    // The hats of the scaled radii by a merge with the knots (both ascending), as hats_sorted()
+    // but with the knot widths' inverses precomputed: this runs for every point of a range edit.
+    const std::vector<float>& kr = m_.knots().radii();
+    const double last = kr[std::size_t(S_ - 1)], inv = 1.0 / s;
+    int seg = 0;
+    for (int j = 0; j < nd; ++j) {
+      const double r = radii_.distinct[std::size_t(j)] * inv;
+      RadialKnots::Hat h;
+      if (r >= last) {
+        h = r <= last * (1 + 1e-6) ? RadialKnots::Hat{S_ - 2, 0.0f, 1.0f} : RadialKnots::Hat{S_ - 2, 0.0f, 0.0f};
+      } else {
+        const float rf = static_cast<float>(r);
+        while (seg + 1 < S_ - 1 && rf >= kr[std::size_t(seg + 1)]) ++seg;
+        const double t = (r - kr[std::size_t(seg)]) * inv_width_[std::size_t(seg)];
+        h = {seg, static_cast<float>(1 - t), static_cast<float>(t)};
+      }
+      const float gv = static_cast<float>(g_at(v, h));
+      g[j] = {gv, gv * static_cast<float>(radii_.distinct[std::size_t(j)])};
+    }
   }
   const int* di = radii_.distinct_index.data();
-  const float* rad = radii_.radius_f.data();
   if (s == 1.0) {
     // P(d) = G(|d|) f_i . h_{i+d}.
     for (int dy = y_lo; dy <= y_hi; ++dy) {
       const int kb = (dy + R_) * side + R_;
       float rs[2] = {0, 0}, rf[2] = {0, 0};  // two chains: independent adds pipeline
       for (int dx = x_lo; dx <= x_hi; ++dx) {
-        const float p = g[di[kb + dx]] * (subedit_ ? 1.0f : q[kb + dx]);
-        rs[dx & 1] += p;
-        rf[dx & 1] += rad[kb + dx] * p;
+        const Scratch::G2 gg = g[di[kb + dx]];
+        const float qv = subedit_ ? 1.0f : q[kb + dx];
+        rs[dx & 1] += gg.g * qv;
+        rf[dx & 1] += gg.gr * qv;
       }
       out.sum += double(rs[0]) + rs[1];
       out.first += double(rf[0]) + rf[1];
@@ -184,19 +205,18 @@ ChannelProfiles::Sums ChannelProfiles::sums(int i, double s, Scratch& w) const {
     return out;
   }
   // P'(d) = 1/s^2 G(|d|/s) (f_i . h)(x + d/s), H bilinear as in Model::profile: the column weights
-  // are the same in every row, and each row of the window first blends its two rows of q.
+  // are the same in every row, and each row of the window first blends its two rows of q into
+  // (value, slope) pairs, so an entry is one lerp.
   const double inv = 1.0 / s, lim = R_ + 1e-9;
   const int reach = static_cast<int>(std::floor(lim * s));  // |dx| <= reach  <=>  |dx / s| <= R
   const int xa = std::max(x_lo, -reach), xb = std::min(x_hi, reach);
   const int ya = std::max(y_lo, -reach), yb = std::min(y_hi, reach);
-  int* ox = w.ox.data();
-  float* tx = w.tx.data();
+  Scratch::Col* col = w.col.data();
   for (int dx = xa; dx <= xb; ++dx) {
     const double ex = x + dx * inv, fx = std::floor(ex);
-    ox[dx - xa] = static_cast<int>(fx) - x + R_ + 1;  // index into the padded row
-    tx[dx - xa] = static_cast<float>(ex - fx);
+    col[dx - xa] = {static_cast<int>(fx) - x + R_ + 1, static_cast<float>(ex - fx)};  // index into the padded row
   }
-  float* row = w.row.data();  // q blended over y, offsets -R-1 .. R+1 (zero at both ends)
+  Scratch::Lerp* lerp = w.lerp.data();
   for (int dy = ya; dy <= yb; ++dy) {
     const double ey = y + dy * inv, fy = std::floor(ey);
     const int oy = static_cast<int>(fy) - y;
@@ -204,17 +224,26 @@ ChannelProfiles::Sums ChannelProfiles::sums(int i, double s, Scratch& w) const {
     if (!subedit_) {
       const float* q0 = oy >= -R_ && oy <= R_ ? q + (oy + R_) * side : nullptr;
       const float* q1 = oy + 1 >= -R_ && oy + 1 <= R_ && ty != 0 ? q + (oy + 1 + R_) * side : nullptr;
-      for (int j = 0; j < side; ++j)
-        row[j + 1] = (q0 ? (1 - ty) * q0[j] : 0.0f) + (q1 ? ty * q1[j] : 0.0f);
+      float prev = 0;  // row[-R-1] = 0
+      for (int j = 0; j < side; ++j) {
+        const float cur = (q0 ? (1 - ty) * q0[j] : 0.0f) + (q1 ? ty * q1[j] : 0.0f);
+        lerp[j] = {prev, cur - prev};
+        prev = cur;
+      }
+      lerp[side] = {prev, -prev};  // row[R+1] = 0
     }
     const int kb = (dy + R_) * side + R_;
     float rs[2] = {0, 0}, rf[2] = {0, 0};
     for (int dx = xa; dx <= xb; ++dx) {
-      const int n = dx - xa;
-      const float qv = subedit_ ? 1.0f : (1 - tx[n]) * row[ox[n]] + tx[n] * row[ox[n] + 1];
-      const float p = g[di[kb + dx]] * qv;
-      rs[dx & 1] += p;
-      rf[dx & 1] += rad[kb + dx] * p;
+      const Scratch::Col c = col[dx - xa];
+      const Scratch::G2 gg = g[di[kb + dx]];
+      float qv = 1.0f;
+      if (!subedit_) {
+        const Scratch::Lerp l = lerp[c.ox];
+        qv = l.a + c.tx * l.b;
+      }
+      rs[dx & 1] += gg.g * qv;
+      rf[dx & 1] += gg.gr * qv;
     }
     out.sum += double(rs[0]) + rs[1];
     out.first += double(rf[0]) + rf[1];

@@ -33,9 +33,21 @@ class ChannelProfiles {
   };
   /// Per-thread working memory of sums().
   struct Scratch {
-    std::vector<float> q, g, tx, row;
+    struct G2 {
+      float g = 0, gr = 0;  ///< G and G |d| at one distinct radius
+    };
+    struct Col {
+      int ox = 0;  ///< index of the left sample in the padded row
+      float tx = 0;
+    };
+    struct Lerp {
+      float a = 0, b = 0;  ///< row value and slope to the next sample
+    };
+    std::vector<float> q, row;
+    std::vector<G2> g;
+    std::vector<Col> col;
+    std::vector<Lerp> lerp;
     std::vector<double> r;
-    std::vector<int> ox;
     std::vector<RadialKnots::Hat> hats;
   };
   Scratch scratch() const;
@@ -58,7 +70,8 @@ class ChannelProfiles {
   int c_, W_, H_, R_, K_, T_, S_;  // T_ follows the model (refresh)
   bool subedit_;
   WindowRadii radii_;
-  std::vector<float> Ht_;     ///< H transposed, [j][t]
+  std::vector<double> inv_width_;  ///< 1 / (r_{s+1} - r_s)
+  std::vector<float> Ht_;          ///< H transposed, [j][t]
   std::vector<float> cache_;  ///< [i][k]
 };
 
