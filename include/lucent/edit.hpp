@@ -2,7 +2,6 @@
 // shape (eq. 4), the soft selection of eq. 5, and the edit operations (albedo, range, transfer,
 // filter, light-blocking stroke, mix, texture import). docs/editing.md is the manual.
 #pragma once
-#include "lucent/export.hpp"
 #include <array>
 #include <cstddef>
 #include <functional>
@@ -10,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "lucent/export.hpp"
 #include "lucent/model.hpp"
 #include "lucent/textures.hpp"
 
@@ -60,8 +60,8 @@ struct SoftSelectOptions {
 
 /// The three terms of eq. 5 of every point against the nearest seed (the seed minimising d^2).
 struct AppearanceDistance {
-  std::vector<double> d2;       ///< total squared distance
-  std::vector<double> g, f, h;  ///< the radial, F and H terms (raw: before normalising, alpha, beta)
+  std::vector<double> d2;                     ///< total squared distance
+  std::vector<double> g, f, h;                ///< the radial, F and H terms (raw: before normalising, alpha, beta)
   double g_mean = 1, f_mean = 1, h_mean = 1;  ///< the normalisers (1 without `normalize`)
 };
 AppearanceDistance appearance_distance(const Model& model, const SoftSelectOptions& options);
@@ -220,7 +220,7 @@ struct SelectionSpec {
 
 /// One step of a recipe: `op` names it, the matching fields hold its parameters.
 struct EditStep {
-  std::string op;  ///< albedo, range, reset, transfer, filter, block, mix, export-textures, import-textures
+  std::string op;     ///< albedo, range, reset, transfer, filter, block, mix, export-textures, import-textures
   std::string where;  ///< "edits[3] (filter)" (recipe) or "op 2 (filter)" (command line), for errors
   AlbedoEdit albedo;
   RangeEdit range;
@@ -274,8 +274,8 @@ struct BlockMeasure {
   double clear_mean_change = 0, clear_near_mean_change = 0;
   double clear_near_max_change = 0;
 };
-BlockMeasure measure_block(const Model& before, const Model& after, const StrokeEdit& stroke,
-                           double clearance = 2.0, double floor = 1e-3);
+BlockMeasure measure_block(const Model& before, const Model& after, const StrokeEdit& stroke, double clearance = 2.0,
+                           double floor = 1e-3);
 
 }  // namespace lucent
 LUCENT_API_END

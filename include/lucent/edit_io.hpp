@@ -2,11 +2,11 @@
 // range maps as EXR and 16-bit PNG with a JSON sidecar of scales, for paint tools) and selection
 // mask images. Readers validate everything and name the file and place of every problem.
 #pragma once
-#include "lucent/export.hpp"
 #include <functional>
 #include <string>
 #include <vector>
 
+#include "lucent/export.hpp"
 #include "lucent/textures.hpp"
 
 LUCENT_API_BEGIN
@@ -30,7 +30,8 @@ std::vector<std::string> texture_folder_files(const TextureSet& tex);
 /// version, sizes and terms against the model, every image listed once with a positive finite
 /// scale per channel), every image (present, readable, W x H, RGB, no NaN/Inf). Negative EXR
 /// values are clamped to 0 with a counted warning in `*warnings`. The set's tolerance_scale is 0
-/// for EXR and 0.6 of a step of the PNG's bit depth for PNG (so an unchanged PNG comes back exactly). Throws InputError naming the file.
+/// for EXR and 0.6 of a step of the PNG's bit depth for PNG (so an unchanged PNG comes back exactly). Throws InputError
+/// naming the file.
 TextureSet read_texture_folder(const std::string& dir, const std::string& format, int width, int height, int terms,
                                std::vector<std::string>* warnings = nullptr);
 

@@ -3,11 +3,11 @@
 // makes and applies them) and the texture-folder files (lucent/model_io.hpp), so neither layer
 // depends on the other.
 #pragma once
-#include "lucent/export.hpp"
 #include <array>
 #include <string>
 #include <vector>
 
+#include "lucent/export.hpp"
 #include "lucent/sample.hpp"
 
 LUCENT_API_BEGIN

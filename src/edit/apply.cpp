@@ -102,7 +102,8 @@ std::vector<EditReport> apply_recipe(Editor& editor, const std::vector<EditStep>
       if (st.op == "import-textures") {
         if (!inputs.read_textures) throw InputError(st.path, "", "no texture reader given");
         const Model& m = editor.model();
-        return editor.import_textures(inputs.read_textures(st.path, st.texture_format, m.width(), m.height(), m.terms()));
+        return editor.import_textures(
+            inputs.read_textures(st.path, st.texture_format, m.width(), m.height(), m.terms()));
       }
       throw InputError("", "op", "unknown op '" + st.op + "'");
     });

@@ -24,7 +24,8 @@ EditReport block_exact(Session& s, const StrokeEdit& e, const Selection& sel) {
   const int T = s.m.terms(), W = s.m.width();
   const double reach = s.m.radius() * std::sqrt(2.0) + 0.5 * e.width;  // farther points have no partner across
   std::vector<signed char> side(static_cast<std::size_t>(s.m.points()), 0);
-  std::vector<float> keep(static_cast<std::size_t>(s.m.points()), 1.0f), band(static_cast<std::size_t>(s.m.points()), 1.0f);
+  std::vector<float> keep(static_cast<std::size_t>(s.m.points()), 1.0f),
+      band(static_cast<std::size_t>(s.m.points()), 1.0f);
   EditReport r;
   r.op = "block";
   for (int i = 0; i < s.m.points(); ++i) {
@@ -81,8 +82,9 @@ EditReport block(Session& s, const StrokeEdit& e, const Selection& sel) {
   const Stroke check(e.points, e.width);  // validates the polyline before anything changes
   check_selection(sel, s.m);
   if (e.method == BlockMethod::Exact && 3 * s.m.terms() > 4096)
-    throw InputError("", "block", "the exact method triples T (" + std::to_string(s.m.terms()) +
-                                      " terms): above the file format's 4096; use method refit");
+    throw InputError("", "block",
+                     "the exact method triples T (" + std::to_string(s.m.terms()) +
+                         " terms): above the file format's 4096; use method refit");
   if (e.strength == 0) {
     EditReport r;
     r.op = "block";

@@ -51,9 +51,9 @@ void nn_solve(const std::vector<double>& G, const std::vector<double>& b, int T,
 }
 
 struct Region {
-  std::vector<int> points;                             // Omega: refitted points
+  std::vector<int> points;                              // Omega: refitted points
   std::vector<std::vector<std::pair<int, float>>> cut;  // per Omega point: (k, 1 - tau) of its blocked pairs
-  std::vector<std::vector<int>> graze;                 // per Omega point: k of pairs passing near the band
+  std::vector<std::vector<int>> graze;                  // per Omega point: k of pairs passing near the band
   int x0 = 0, y0 = 0, x1 = -1, y1 = -1;                 // box of Omega dilated by R, clipped
 };
 
@@ -107,7 +107,8 @@ struct PairTable {
   std::vector<float> tf, wf, th, wh;  // [n][k]
 };
 
-PairTable make_pairs(const Model& m, const Region& g, int c, const std::vector<float>& F0, const std::vector<float>& Ht0) {
+PairTable make_pairs(const Model& m, const Region& g, int c, const std::vector<float>& F0,
+                     const std::vector<float>& Ht0) {
   const int W = m.width(), H = m.height(), T = m.terms(), K = m.window().size();
   const Window win = m.window();
   std::vector<RadialKnots::Hat> hats(static_cast<std::size_t>(K));
@@ -130,7 +131,8 @@ PairTable make_pairs(const Model& m, const Region& g, int c, const std::vector<f
       const int p = g.points[std::size_t(n)], x = p % W, y = p / W;
       std::fill(cut.begin(), cut.end(), 0.0f);
       std::vector<float> cls(static_cast<std::size_t>(K), 1.0f);
-      for (const auto& [k, v] : g.cut[std::size_t(n)]) cut[std::size_t(k)] = v, cls[std::size_t(k)] = float(kCrossWeight);
+      for (const auto& [k, v] : g.cut[std::size_t(n)])
+        cut[std::size_t(k)] = v, cls[std::size_t(k)] = float(kCrossWeight);
       for (int k : g.graze[std::size_t(n)]) cls[std::size_t(k)] = float(kGrazeWeight);
       const float* fp = F0.data() + std::size_t(p) * T;
       const float* hp = Ht0.data() + std::size_t(p) * T;
@@ -182,8 +184,8 @@ void half_step(const Model& m, const Region& g, int T, int threads, const std::v
   parallel_for(static_cast<int>(g.points.size()), threads, [&](int b, int e) {
     Eigen::MatrixXf Yw(K, T);
     Eigen::VectorXf tw(K);
-    std::vector<double> G(static_cast<std::size_t>(T) * T), rhs(static_cast<std::size_t>(T)), x(static_cast<std::size_t>(T)),
-        gx(static_cast<std::size_t>(T));
+    std::vector<double> G(static_cast<std::size_t>(T) * T), rhs(static_cast<std::size_t>(T)),
+        x(static_cast<std::size_t>(T)), gx(static_cast<std::size_t>(T));
     for (int n = b; n < e; ++n) {
       const int p = g.points[std::size_t(n)], px = p % W, py = p / W;
       int rowsn = 0;

@@ -210,8 +210,12 @@ Editor::~Editor() = default;
 Editor::Editor(Editor&&) noexcept = default;
 Editor& Editor::operator=(Editor&&) noexcept = default;
 
-const Model& Editor::model() const { return impl_->m; }
-const AppearanceMaps& Editor::maps() const { return impl_->maps; }
+const Model& Editor::model() const {
+  return impl_->m;
+}
+const AppearanceMaps& Editor::maps() const {
+  return impl_->maps;
+}
 
 void Editor::record(const std::string& step_json) {
   nlohmann::json a = nlohmann::json::array();
@@ -237,7 +241,9 @@ Model Editor::release() {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
 
 std::vector<float>& map_for(std::array<std::vector<float>, kChannels>& maps, int c, int N) {
   if (maps[std::size_t(c)].empty()) maps[std::size_t(c)].assign(std::size_t(N), 1.0f);
@@ -293,7 +299,8 @@ EditReport Editor::albedo(const AlbedoEdit& e, const Selection& sel) {
   }
   if (r.clamped) r.warnings.push_back(edit::clamp_warning(r.clamped, s.m, fc, fi, fv));
   if (zero)
-    r.warnings.push_back(std::to_string(zero) + " selected point/channel profiles are zero: their albedo cannot be set");
+    r.warnings.push_back(std::to_string(zero) +
+                         " selected point/channel profiles are zero: their albedo cannot be set");
   r.seconds = since(t0);
   return r;
 }
@@ -391,7 +398,9 @@ EditReport Editor::import_textures(const TextureSet& tex) {
   r.seconds = since(t0);
   return r;
 }
-TextureSet Editor::export_textures() const { return edit::export_textures(*impl_); }
+TextureSet Editor::export_textures() const {
+  return edit::export_textures(*impl_);
+}
 
 AppearanceMaps appearance_maps(const Model& model) {
   EditorOptions o;

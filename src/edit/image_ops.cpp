@@ -59,7 +59,8 @@ std::vector<float> resample_mirrored(const std::vector<float>& img, int Wi, int 
     for (int x = 0; x < Wo; ++x) {
       const double u = (x + 0.5) * scale - 0.5;
       const double fx = std::floor(u), tx = u - fx;
-      const int x0 = mirror_index(static_cast<long long>(fx), Wi), x1 = mirror_index(static_cast<long long>(fx) + 1, Wi);
+      const int x0 = mirror_index(static_cast<long long>(fx), Wi),
+                x1 = mirror_index(static_cast<long long>(fx) + 1, Wi);
       auto at = [&](int xx, int yy) { return double(img[std::size_t(yy) * Wi + xx]); };
       double s = (1 - tx) * at(x0, y0);
       if (tx != 0) s += tx * at(x1, y0);

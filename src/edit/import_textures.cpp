@@ -59,6 +59,11 @@ float solve_range(const Session& s, int c, int i, double target, ChannelProfiles
   return static_cast<float>(sc);
 }
 
+void import_factors(Session& s, const TextureSet& tex, EditReport& r);
+void import_range(Session& s, const TextureSet& tex, int c);
+void import_albedo(Session& s, const TextureSet& tex, const std::array<std::vector<double>, kChannels>& albedo_before,
+                   EditReport& r);
+
 }  // namespace
 
 EditReport import_textures(Session& s, const TextureSet& tex) {
@@ -67,42 +72,59 @@ EditReport import_textures(Session& s, const TextureSet& tex) {
   if (tex.width != s.m.width() || tex.height != s.m.height())
     throw InputError("", "import-textures",
                      "the textures are " + std::to_string(tex.width) + "x" + std::to_string(tex.height) +
-                         " pixels but the model is " + std::to_string(s.m.width()) + "x" + std::to_string(s.m.height()));
+                         " pixels but the model is " + std::to_string(s.m.width()) + "x" +
+                         std::to_string(s.m.height()));
   if (tex.terms != T || int(tex.F.size()) != T || int(tex.H.size()) != T)
-    throw InputError("", "import-textures",
-                     "the textures hold " + std::to_string(tex.terms) + " terms but the model has " + std::to_string(T));
+    throw InputError(
+        "", "import-textures",
+        "the textures hold " + std::to_string(tex.terms) + " terms but the model has " + std::to_string(T));
   for (int t = 0; t < T; ++t) {
     check_image(tex.F[std::size_t(t)], N, "import-textures");
     check_image(tex.H[std::size_t(t)], N, "import-textures");
   }
   check_image(tex.albedo, N, "import-textures");
   check_image(tex.range, N, "import-textures");
-  auto scale_of = [&](const std::vector<std::array<float, kChannels>>& v, int t) {
-    return std::size_t(t) < v.size() ? v[std::size_t(t)] : std::array<float, kChannels>{};
-  };
   EditReport r;
   r.op = "import-textures";
   r.selected = std::size_t(N);
+  const auto albedo_before = s.maps.albedo;
+  import_factors(s, tex, r);
+  for (int c = 0; c < kChannels; ++c) import_range(s, tex, c);
+  import_albedo(s, tex, albedo_before, r);
+  return r;
+}
+
+namespace {
+
+void import_factors(Session& s, const TextureSet& tex, EditReport& r) {
+  const int N = s.m.points(), T = s.m.terms();
+  auto scale_of = [&](const std::vector<std::array<float, kChannels>>& v, int t) {
+    return std::size_t(t) < v.size() ? v[std::size_t(t)] : std::array<float, kChannels>{};
+  };
   std::size_t negatives = 0;
   bool changed = false;
   const auto albedo_before = s.maps.albedo;
   for (int t = 0; t < T; ++t) {
     changed |= take(
         tex.F[std::size_t(t)], scale_of(tex.F_scale, t), tex.tolerance_scale, N,
-        [&](int c, int i) { return s.m.factors(c).f(i, t); }, [&](int c, int i, float v) { s.m.factors(c).f(i, t) = v; },
-        negatives);
+        [&](int c, int i) { return s.m.factors(c).f(i, t); },
+        [&](int c, int i, float v) { s.m.factors(c).f(i, t) = v; }, negatives);
     changed |= take(
         tex.H[std::size_t(t)], scale_of(tex.H_scale, t), tex.tolerance_scale, N,
-        [&](int c, int i) { return s.m.factors(c).h(t, i); }, [&](int c, int i, float v) { s.m.factors(c).h(t, i) = v; },
-        negatives);
+        [&](int c, int i) { return s.m.factors(c).h(t, i); },
+        [&](int c, int i, float v) { s.m.factors(c).h(t, i) = v; }, negatives);
   }
   if (negatives) r.warnings.push_back(std::to_string(negatives) + " negative texture values clamped to 0");
   if (changed) {
     s.rebuild_all();
     s.restore_albedo(albedo_before, Selection{}, r);  // painted shapes keep the albedo unless it was painted too
   }
-  // Range: where the painted mu differs, solve for the range scale, then keep the albedo.
-  for (int c = 0; c < kChannels; ++c) {
+}
+
+// Range: where the painted mu differs, solve for the range scale, then keep the albedo.
+void import_range(Session& s, const TextureSet& tex, int c) {
+  const int N = s.m.points();
+  {
     const float tol = tex.tolerance_scale * tex.range_scale[std::size_t(c)];
     std::vector<int> moved;
     std::vector<float> next;
@@ -114,7 +136,7 @@ EditReport import_textures(Session& s, const TextureSet& tex) {
       moved.push_back(i);
       next.push_back(solve_range(s, c, i, want, w));
     }
-    if (moved.empty()) continue;
+    if (moved.empty()) return;
     std::vector<double> keep;
     auto& smap = s.m.edits.range_scale[std::size_t(c)];
     if (smap.empty()) smap.assign(std::size_t(N), 1.0f);
@@ -132,7 +154,13 @@ EditReport import_textures(Session& s, const TextureSet& tex) {
       s.refresh(c, i);
     }
   }
-  // Albedo: where the painted A differs (compared with what export wrote, the float of A).
+}
+
+// Albedo: where the painted A differs (compared with what export wrote, the float of A), through
+// the albedo map (non-destructive, like the albedo edit).
+void import_albedo(Session& s, const TextureSet& tex, const std::array<std::vector<double>, kChannels>& albedo_before,
+                   EditReport& r) {
+  const int N = s.m.points();
   std::array<std::vector<double>, kChannels> target = s.maps.albedo;
   Selection painted;
   painted.weight.assign(std::size_t(N), 0.0f);
@@ -146,7 +174,6 @@ EditReport import_textures(Session& s, const TextureSet& tex) {
       painted.weight[std::size_t(i)] = 1.0f;
     }
   }
-  // Through the albedo map (non-destructive, like the albedo edit).
   for (int c = 0; c < kChannels; ++c)
     for (int i = 0; i < N; ++i) {
       if (!(painted.at(i) > 0)) continue;
@@ -163,7 +190,8 @@ EditReport import_textures(Session& s, const TextureSet& tex) {
       amap[std::size_t(i)] = static_cast<float>(want / base);
       s.refresh(c, i);
     }
-  return r;
 }
+
+}  // namespace
 
 }  // namespace lucent::edit

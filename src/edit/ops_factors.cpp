@@ -28,7 +28,9 @@ bool full(const Selection& sel, int N) {
   return true;
 }
 
-std::array<std::vector<double>, kChannels> current_albedo(const Session& s) { return s.maps.albedo; }
+std::array<std::vector<double>, kChannels> current_albedo(const Session& s) {
+  return s.maps.albedo;
+}
 
 // F column t of channel c as a W x H image.
 std::vector<float> f_image(const Factors& f, int t) {
@@ -94,10 +96,12 @@ EditReport transfer(Session& s, const Model& donor, const Selection& sel) {
   for (int c = 0; c < kChannels; ++c) {
     res[std::size_t(c)] = Factors(Td, N);
     for (int t = 0; t < Td; ++t) {
-      const auto fi = resample_mirrored(gaussian_blur(f_image(donor.factors(c), t), donor.width(), donor.height(), prefilter),
-                                        donor.width(), donor.height(), W, H, scale);
-      const auto hi = resample_mirrored(gaussian_blur(h_image(donor.factors(c), t), donor.width(), donor.height(), prefilter),
-                                        donor.width(), donor.height(), W, H, scale);
+      const auto fi =
+          resample_mirrored(gaussian_blur(f_image(donor.factors(c), t), donor.width(), donor.height(), prefilter),
+                            donor.width(), donor.height(), W, H, scale);
+      const auto hi =
+          resample_mirrored(gaussian_blur(h_image(donor.factors(c), t), donor.width(), donor.height(), prefilter),
+                            donor.width(), donor.height(), W, H, scale);
       for (int i = 0; i < N; ++i) {
         res[std::size_t(c)].f(i, t) = fi[std::size_t(i)];
         res[std::size_t(c)].h(t, i) = hi[std::size_t(i)];
@@ -149,8 +153,7 @@ EditReport filter(Session& s, const FilterEdit& e, const Selection& sel) {
       }
     }
   }
-  if (negatives)
-    r.warnings.push_back(std::to_string(negatives) + " sharpened texture values below 0 clamped to 0");
+  if (negatives) r.warnings.push_back(std::to_string(negatives) + " sharpened texture values below 0 clamped to 0");
   s.rebuild_all();
   s.restore_albedo(target, sel, r);
   return r;

@@ -54,8 +54,8 @@ WindowRadii::WindowRadii(const Window& win, const RadialKnots& knots) {
   std::sort(distinct.begin(), distinct.end());
   distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
   for (int k = 0; k < K; ++k)
-    distinct_index[std::size_t(k)] = static_cast<int>(
-        std::lower_bound(distinct.begin(), distinct.end(), radius[std::size_t(k)]) - distinct.begin());
+    distinct_index[std::size_t(k)] =
+        static_cast<int>(std::lower_bound(distinct.begin(), distinct.end(), radius[std::size_t(k)]) - distinct.begin());
   radius_f.assign(radius.begin(), radius.end());
   for (double r : distinct) hat_distinct.push_back(knots.hat(r));
 }
@@ -114,7 +114,8 @@ void ChannelProfiles::refresh(const std::vector<int>& rows, int threads) {
     for (int j = 0; j < N; ++j) Ht_[std::size_t(j) * T_ + t] = f.h(t, j);
   if (cache_.empty()) return;
   parallel_for(static_cast<int>(rows.size()), threads, [&](int b, int e) {
-    for (int n = b; n < e; ++n) compute_row(rows[std::size_t(n)], cache_.data() + std::size_t(rows[std::size_t(n)]) * K_);
+    for (int n = b; n < e; ++n)
+      compute_row(rows[std::size_t(n)], cache_.data() + std::size_t(rows[std::size_t(n)]) * K_);
   });
 }
 
@@ -125,7 +126,8 @@ void ChannelProfiles::scale_row(int i, float factor) {
 }
 
 double ChannelProfiles::g_at(const float* v, const RadialKnots::Hat& h) const {
-  if (!subedit_ || m_.kind() == ModelKind::Ours) return std::max(0.0, double(h.w0) * v[h.s] + double(h.w1) * v[h.s + 1]);
+  if (!subedit_ || m_.kind() == ModelKind::Ours)
+    return std::max(0.0, double(h.w0) * v[h.s] + double(h.w1) * v[h.s + 1]);
   // SubEdit interpolates sqrt P (Model::radial).
   const double u = double(h.w0) * std::sqrt(double(v[h.s])) + double(h.w1) * std::sqrt(double(v[h.s + 1]));
   return u * u;
@@ -144,23 +146,12 @@ ChannelProfiles::Scratch ChannelProfiles::scratch() const {
   return w;
 }
 
-ChannelProfiles::Sums ChannelProfiles::sums(int i, double s, Scratch& w) const {
-  const int x = i % W_, y = i / W_, side = 2 * R_ + 1;
-  const float* v = m_.iso(c_, i);
-  const int y_lo = std::max(-R_, -y), y_hi = std::min(R_, H_ - 1 - y);
-  const int x_lo = std::max(-R_, -x), x_hi = std::min(R_, W_ - 1 - x);
-  const float* q = w.q.data();
-  if (!subedit_) {
-    if (!cache_.empty())
-      q = cache_.data() + std::size_t(i) * K_;
-    else
-      compute_row(i, w.q.data());
-  }
-  Sums out;
-  // G per distinct radius |d| / s (171 values for R = 17) instead of per window entry, packed with
-  // G |d| for the first moment: one load per entry gives both.
+// G per distinct radius |d| / s (171 values for R = 17) instead of per window entry, packed with
+// G |d| for the first moment: one load per entry gives both.
+void ChannelProfiles::g_table(int i, double s, Scratch& w) const {
   const int nd = static_cast<int>(radii_.distinct.size());
   Scratch::G2* g = w.g.data();
+  const float* v = m_.iso(c_, i);
   if (s == 1.0) {
     for (int j = 0; j < nd; ++j) {
       const float gv = static_cast<float>(g_at(v, radii_.hat_distinct[std::size_t(j)]));
@@ -187,23 +178,50 @@ ChannelProfiles::Sums ChannelProfiles::sums(int i, double s, Scratch& w) const {
       g[j] = {gv, gv * static_cast<float>(radii_.distinct[std::size_t(j)])};
     }
   }
-  const int* di = radii_.distinct_index.data();
-  if (s == 1.0) {
-    // P(d) = G(|d|) f_i . h_{i+d}.
-    for (int dy = y_lo; dy <= y_hi; ++dy) {
-      const int kb = (dy + R_) * side + R_;
-      float rs[2] = {0, 0}, rf[2] = {0, 0};  // two chains: independent adds pipeline
-      for (int dx = x_lo; dx <= x_hi; ++dx) {
-        const Scratch::G2 gg = g[di[kb + dx]];
-        const float qv = subedit_ ? 1.0f : q[kb + dx];
-        rs[dx & 1] += gg.g * qv;
-        rf[dx & 1] += gg.gr * qv;
-      }
-      out.sum += double(rs[0]) + rs[1];
-      out.first += double(rf[0]) + rf[1];
-    }
-    return out;
+}
+
+ChannelProfiles::Sums ChannelProfiles::sums(int i, double s, Scratch& w) const {
+  const float* q = w.q.data();
+  if (!subedit_) {
+    if (!cache_.empty())
+      q = cache_.data() + std::size_t(i) * K_;
+    else
+      compute_row(i, w.q.data());
   }
+  g_table(i, s, w);
+  return s == 1.0 ? sums_unit(i, q, w) : sums_scaled(i, s, q, w);
+}
+
+ChannelProfiles::Sums ChannelProfiles::sums_unit(int i, const float* q, const Scratch& w) const {
+  const int x = i % W_, y = i / W_, side = 2 * R_ + 1;
+  const int y_lo = std::max(-R_, -y), y_hi = std::min(R_, H_ - 1 - y);
+  const int x_lo = std::max(-R_, -x), x_hi = std::min(R_, W_ - 1 - x);
+  const int* di = radii_.distinct_index.data();
+  const Scratch::G2* g = w.g.data();
+  Sums out;
+  // P(d) = G(|d|) f_i . h_{i+d}.
+  for (int dy = y_lo; dy <= y_hi; ++dy) {
+    const int kb = (dy + R_) * side + R_;
+    float rs[2] = {0, 0}, rf[2] = {0, 0};  // two chains: independent adds pipeline
+    for (int dx = x_lo; dx <= x_hi; ++dx) {
+      const Scratch::G2 gg = g[di[kb + dx]];
+      const float qv = subedit_ ? 1.0f : q[kb + dx];
+      rs[dx & 1] += gg.g * qv;
+      rf[dx & 1] += gg.gr * qv;
+    }
+    out.sum += double(rs[0]) + rs[1];
+    out.first += double(rf[0]) + rf[1];
+  }
+  return out;
+}
+
+ChannelProfiles::Sums ChannelProfiles::sums_scaled(int i, double s, const float* q, Scratch& w) const {
+  const int x = i % W_, y = i / W_, side = 2 * R_ + 1;
+  const int y_lo = std::max(-R_, -y), y_hi = std::min(R_, H_ - 1 - y);
+  const int x_lo = std::max(-R_, -x), x_hi = std::min(R_, W_ - 1 - x);
+  const int* di = radii_.distinct_index.data();
+  const Scratch::G2* g = w.g.data();
+  Sums out;
   // P'(d) = 1/s^2 G(|d|/s) (f_i . h)(x + d/s), H bilinear as in Model::profile: the column weights
   // are the same in every row, and each row of the window first blends its two rows of q into
   // (value, slope) pairs, so an entry is one lerp.

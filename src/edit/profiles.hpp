@@ -12,10 +12,10 @@ namespace lucent::edit {
 
 /// Offsets of the window sorted by radius, shared by every point of one geometry.
 struct WindowRadii {
-  std::vector<double> radius;        ///< |d_k| in pixels, per window entry k
-  std::vector<double> distinct;      ///< the distinct radii, ascending
-  std::vector<int> distinct_index;   ///< k -> index into `distinct`
-  std::vector<RadialKnots::Hat> hat;  ///< hats at |d_k| (range scale 1)
+  std::vector<double> radius;                  ///< |d_k| in pixels, per window entry k
+  std::vector<double> distinct;                ///< the distinct radii, ascending
+  std::vector<int> distinct_index;             ///< k -> index into `distinct`
+  std::vector<RadialKnots::Hat> hat;           ///< hats at |d_k| (range scale 1)
   std::vector<RadialKnots::Hat> hat_distinct;  ///< hats at the distinct radii (range scale 1)
   std::vector<float> radius_f;                 ///< |d_k| as float
   WindowRadii(const Window& win, const RadialKnots& knots);
@@ -65,6 +65,9 @@ class ChannelProfiles {
  private:
   double g_at(const float* v, const RadialKnots::Hat& h) const;
   void compute_row(int i, float* out) const;
+  void g_table(int i, double s, Scratch& w) const;
+  Sums sums_unit(int i, const float* q, const Scratch& w) const;
+  Sums sums_scaled(int i, double s, const float* q, Scratch& w) const;
 
   const Model& m_;
   int c_, W_, H_, R_, K_, T_, S_;  // T_ follows the model (refresh)
@@ -72,7 +75,7 @@ class ChannelProfiles {
   WindowRadii radii_;
   std::vector<double> inv_width_;  ///< 1 / (r_{s+1} - r_s)
   std::vector<float> Ht_;          ///< H transposed, [j][t]
-  std::vector<float> cache_;  ///< [i][k]
+  std::vector<float> cache_;       ///< [i][k]
 };
 
 /// Hat weights for radii sorted ascending (a merge with the knots, O(n + S)), equal to

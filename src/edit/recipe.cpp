@@ -17,7 +17,8 @@ using json = nlohmann::json;
 // Reads and checks the fields of one step object; every error names `where` and the field.
 class Fields {
  public:
-  Fields(const json& j, std::string source, std::string where) : j_(j), src_(std::move(source)), where_(std::move(where)) {}
+  Fields(const json& j, std::string source, std::string where)
+      : j_(j), src_(std::move(source)), where_(std::move(where)) {}
 
   [[noreturn]] void fail(const std::string& field, const std::string& msg) const {
     throw InputError(src_, where_ + (field.empty() ? std::string() : "." + field), msg);
@@ -46,7 +47,8 @@ class Fields {
     const json& v = at(k);
     if (!v.is_number_integer()) fail(k, "must be an integer, got " + v.dump());
     const long long n = v.get<long long>();
-    if (n < lo || n > hi) fail(k, "value " + v.dump() + " is outside " + std::to_string(lo) + ".." + std::to_string(hi));
+    if (n < lo || n > hi)
+      fail(k, "value " + v.dump() + " is outside " + std::to_string(lo) + ".." + std::to_string(hi));
     return static_cast<int>(n);
   }
   std::string string(const char* k) const {
@@ -75,7 +77,8 @@ class Fields {
     }
     if (!v.is_array() || v.size() != 3) fail(k, "must be a number or an array of 3 numbers (R, G, B)");
     for (int c = 0; c < kChannels; ++c)
-      out[std::size_t(c)] = number_value(v[std::size_t(c)], std::string(k) + "[" + std::to_string(c) + "]", lo, hi, lo_open);
+      out[std::size_t(c)] =
+          number_value(v[std::size_t(c)], std::string(k) + "[" + std::to_string(c) + "]", lo, hi, lo_open);
     return out;
   }
   /// An array of [x, y] pairs; `integral` requires integers (seeds are pixels).
@@ -165,10 +168,11 @@ EditStep parse_object(const json& j, const std::string& source, const std::strin
     st.path = f.string("donor");
   } else if (st.op == "filter") {
     f.allow({"kind", "sigma", "amount", "textures"});
-    st.filter.kind = f.choice("kind", "gaussian", {"gaussian", "unsharp"}) == "unsharp" ? FilterKind::Unsharp
-                                                                                         : FilterKind::Gaussian;
+    st.filter.kind =
+        f.choice("kind", "gaussian", {"gaussian", "unsharp"}) == "unsharp" ? FilterKind::Unsharp : FilterKind::Gaussian;
     st.filter.sigma = f.number("sigma", 0, 1000);
-    if (f.has("amount") && st.filter.kind != FilterKind::Unsharp) f.fail("amount", "only the unsharp filter has an amount");
+    if (f.has("amount") && st.filter.kind != FilterKind::Unsharp)
+      f.fail("amount", "only the unsharp filter has an amount");
     st.filter.amount = f.number_or("amount", 1.0, 0, 100);
     const std::string tex = f.choice("textures", "FH", {"F", "H", "FH"});
     st.filter.on_f = tex != "H";
@@ -178,7 +182,8 @@ EditStep parse_object(const json& j, const std::string& source, const std::strin
     st.stroke.points = f.points("points", 2, false);
     st.stroke.width = f.number_or("width", 1.0, 0, 1000, true);
     st.stroke.strength = f.number_or("strength", 1.0, 0, 1);
-    st.stroke.method = f.choice("method", "exact", {"exact", "refit"}) == "refit" ? BlockMethod::Refit : BlockMethod::Exact;
+    st.stroke.method =
+        f.choice("method", "exact", {"exact", "refit"}) == "refit" ? BlockMethod::Refit : BlockMethod::Exact;
     if (f.has("sweeps") && st.stroke.method != BlockMethod::Refit) f.fail("sweeps", "only the refit method has sweeps");
     st.stroke.sweeps = f.has("sweeps") ? f.integer("sweeps", 0, 1000) : st.stroke.sweeps;
   } else if (st.op == "mix") {
@@ -266,7 +271,8 @@ std::vector<EditStep> parse_recipe(const std::string& text, const std::string& s
     throw InputError(source, "edits", "missing array field \"edits\"");
   std::vector<EditStep> steps;
   const json& e = j.at("edits");
-  for (std::size_t n = 0; n < e.size(); ++n) steps.push_back(parse_object(e[n], source, "edits[" + std::to_string(n) + "]"));
+  for (std::size_t n = 0; n < e.size(); ++n)
+    steps.push_back(parse_object(e[n], source, "edits[" + std::to_string(n) + "]"));
   return steps;
 }
 

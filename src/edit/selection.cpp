@@ -31,7 +31,8 @@ struct RadialQuadrature {
     edges.push_back(r_max_px);
     for (std::size_t e = 0; e + 1 < edges.size(); ++e)
       for (int q = 0; q < 2; ++q) {
-        const double a = edges[e] + (edges[e + 1] - edges[e]) * q / 2, b = edges[e] + (edges[e + 1] - edges[e]) * (q + 1) / 2;
+        const double a = edges[e] + (edges[e + 1] - edges[e]) * q / 2,
+                     b = edges[e] + (edges[e + 1] - edges[e]) * (q + 1) / 2;
         for (int g = 0; g < 3; ++g) {
           const double rr = a + (b - a) * kGLu[g];
           r.push_back(rr);
@@ -41,31 +42,10 @@ struct RadialQuadrature {
   }
 };
 
-void check_options(const Model& m, const SoftSelectOptions& o) {
-  if (o.seeds.empty()) throw InputError("", "selection.seeds", "a soft selection needs at least one seed");
-  for (std::size_t n = 0; n < o.seeds.size(); ++n) {
-    const PixelPoint& p = o.seeds[n];
-    if (!(p.x >= 0 && p.y >= 0 && p.x < m.width() && p.y < m.height()) || p.x != std::floor(p.x) ||
-        p.y != std::floor(p.y))
-      throw InputError("", "selection.seeds[" + std::to_string(n) + "]",
-                       "seed (" + std::to_string(p.x) + ", " + std::to_string(p.y) +
-                           ") is not a pixel of the " + std::to_string(m.width()) + "x" + std::to_string(m.height()) +
-                           " sample");
-  }
-  if (!(o.alpha >= 0) || !(o.beta >= 0) || !std::isfinite(o.alpha) || !std::isfinite(o.beta))
-    throw InputError("", "selection.alpha", "alpha and beta must be finite and >= 0");
-  if (!(o.falloff > 0 && o.falloff <= 1)) throw InputError("", "selection.falloff", "the falloff must lie in (0, 1]");
-}
-
-}  // namespace
-
-AppearanceDistance appearance_distance(const Model& m, const SoftSelectOptions& o) {
-  check_options(m, o);
-  const int N = m.points(), T = m.kind() == ModelKind::Ours ? m.terms() : 0;
-  const RadialQuadrature quad(m.knots(), m.radius() * std::sqrt(2.0), m.pitch_mm());
-  const int Q = static_cast<int>(quad.r.size());
-  // sqrt(w_q) G'_x(r_q) per point, channel and node: the radial term is then a Euclidean distance.
-  // G' includes the edit maps, a / s^2 G(r / s): the selection sees the current appearance.
+// sqrt(w_q) G'_x(r_q) per point, channel and node: the radial term of eq. 5 is then a Euclidean
+// distance. G' includes the edit maps, a / s^2 G(r / s): the selection sees the current appearance.
+std::vector<float> radial_vectors(const Model& m, const RadialQuadrature& quad) {
+  const int N = m.points(), Q = static_cast<int>(quad.r.size());
   std::vector<float> g(std::size_t(N) * kChannels * Q);
   // Hats of the nodes at range scale 1 are shared; edited points merge their scaled nodes.
   std::vector<RadialKnots::Hat> hats1(static_cast<std::size_t>(Q));
@@ -98,6 +78,32 @@ AppearanceDistance appearance_distance(const Model& m, const SoftSelectOptions& 
         }
       }
   });
+  return g;
+}
+
+void check_options(const Model& m, const SoftSelectOptions& o) {
+  if (o.seeds.empty()) throw InputError("", "selection.seeds", "a soft selection needs at least one seed");
+  for (std::size_t n = 0; n < o.seeds.size(); ++n) {
+    const PixelPoint& p = o.seeds[n];
+    if (!(p.x >= 0 && p.y >= 0 && p.x < m.width() && p.y < m.height()) || p.x != std::floor(p.x) ||
+        p.y != std::floor(p.y))
+      throw InputError("", "selection.seeds[" + std::to_string(n) + "]",
+                       "seed (" + std::to_string(p.x) + ", " + std::to_string(p.y) + ") is not a pixel of the " +
+                           std::to_string(m.width()) + "x" + std::to_string(m.height()) + " sample");
+  }
+  if (!(o.alpha >= 0) || !(o.beta >= 0) || !std::isfinite(o.alpha) || !std::isfinite(o.beta))
+    throw InputError("", "selection.alpha", "alpha and beta must be finite and >= 0");
+  if (!(o.falloff > 0 && o.falloff <= 1)) throw InputError("", "selection.falloff", "the falloff must lie in (0, 1]");
+}
+
+}  // namespace
+
+AppearanceDistance appearance_distance(const Model& m, const SoftSelectOptions& o) {
+  check_options(m, o);
+  const int N = m.points(), T = m.kind() == ModelKind::Ours ? m.terms() : 0;
+  const RadialQuadrature quad(m.knots(), m.radius() * std::sqrt(2.0), m.pitch_mm());
+  const int Q = static_cast<int>(quad.r.size());
+  const std::vector<float> g = radial_vectors(m, quad);
   AppearanceDistance out;
   out.d2.assign(std::size_t(N), std::numeric_limits<double>::infinity());
   out.g.assign(std::size_t(N), 0);
@@ -171,14 +177,15 @@ Selection soft_selection(const Model& m, const SoftSelectOptions& o) {
 
 Selection mask_selection(const std::vector<float>& values, int width, int height, const std::string& source) {
   if (values.size() != std::size_t(width) * std::size_t(height))
-    throw InputError(source, "", "mask holds " + std::to_string(values.size()) + " pixels, expected " +
-                                     std::to_string(width) + "x" + std::to_string(height));
+    throw InputError(source, "",
+                     "mask holds " + std::to_string(values.size()) + " pixels, expected " + std::to_string(width) +
+                         "x" + std::to_string(height));
   for (std::size_t i = 0; i < values.size(); ++i)
     if (!(values[i] >= 0.0f && values[i] <= 1.0f))
-      throw InputError(source,
-                       "pixel (" + std::to_string(i % std::size_t(width)) + ", " +
-                           std::to_string(i / std::size_t(width)) + ")",
-                       "mask value " + std::to_string(values[i]) + " is not in [0, 1]");
+      throw InputError(
+          source,
+          "pixel (" + std::to_string(i % std::size_t(width)) + ", " + std::to_string(i / std::size_t(width)) + ")",
+          "mask value " + std::to_string(values[i]) + " is not in [0, 1]");
   Selection s;
   s.weight = values;
   return s;

@@ -15,9 +15,15 @@ namespace {
 struct V {
   double x, y;
 };
-V sub(PixelPoint a, PixelPoint b) { return {a.x - b.x, a.y - b.y}; }
-double dot(V a, V b) { return a.x * b.x + a.y * b.y; }
-double cross(V a, V b) { return a.x * b.y - a.y * b.x; }
+V sub(PixelPoint a, PixelPoint b) {
+  return {a.x - b.x, a.y - b.y};
+}
+double dot(V a, V b) {
+  return a.x * b.x + a.y * b.y;
+}
+double cross(V a, V b) {
+  return a.x * b.y - a.y * b.x;
+}
 
 // Nearest point of segment ab to p: parameter u in [0, 1] and the distance.
 double seg_point(PixelPoint a, PixelPoint b, PixelPoint p, double& u) {

@@ -41,7 +41,9 @@ std::array<float, kChannels> scales_of(const TextureImage& img) {
   return s;
 }
 
-std::string join(const std::string& dir, const std::string& name) { return (fs::path(dir) / name).string(); }
+std::string join(const std::string& dir, const std::string& name) {
+  return (fs::path(dir) / name).string();
+}
 
 // Bit depth from the PNG IHDR chunk (byte 24), 0 when the file is not a PNG.
 int png_bit_depth(const std::string& path) {
@@ -76,7 +78,8 @@ void write_texture_folder(const std::string& dir, const TextureSet& tex,
         exr.data[p * 3 + std::size_t(c)] = img->plane[std::size_t(c)][p];
         png.data[p * 3 + std::size_t(c)] = img->plane[std::size_t(c)][p] / scale[std::size_t(c)];
       }
-    write_exr_image(target(img->name + ".exr"), exr, {{"lucent.kind", std::string("texture")}, {"lucent.texture", img->name}});
+    write_exr_image(target(img->name + ".exr"), exr,
+                    {{"lucent.kind", std::string("texture")}, {"lucent.texture", img->name}});
     write_png(target(img->name + ".png"), png, PngOptions{16, false, 1.0});
     images.push_back({{"name", img->name},
                       {"exr", img->name + ".exr"},
@@ -84,8 +87,9 @@ void write_texture_folder(const std::string& dir, const TextureSet& tex,
                       {"scale", {scale[0], scale[1], scale[2]}},
                       {"unit", img->name == "range" ? "mm" : ""}});
   }
-  const json side = {{"format", "lucent-textures"}, {"version", kTextureFolderVersion}, {"width", tex.width},
-                     {"height", tex.height},        {"terms", tex.terms},                  {"images", images}};
+  const json side = {{"format", "lucent-textures"}, {"version", kTextureFolderVersion},
+                     {"width", tex.width},          {"height", tex.height},
+                     {"terms", tex.terms},          {"images", images}};
   const std::string path = target(kSidecar);
   std::ofstream f(path, std::ios::binary | std::ios::trunc);
   f << side.dump(2) << "\n";
@@ -108,8 +112,7 @@ json read_sidecar(const std::string& path) {
 }
 
 int json_int(const json& j, const std::string& path, const char* key) {
-  if (!j.contains(key) || !j.at(key).is_number_integer())
-    throw InputError(path, key, "missing or not an integer");
+  if (!j.contains(key) || !j.at(key).is_number_integer()) throw InputError(path, key, "missing or not an integer");
   return j.at(key).get<int>();
 }
 
@@ -131,8 +134,9 @@ void read_one(const std::string& dir, const std::string& file, const std::string
     im = read_exr_image(path, nullptr, warnings);
   }
   if (im.width != W || im.height != H)
-    throw InputError(path, "", "is " + std::to_string(im.width) + "x" + std::to_string(im.height) +
-                                   " pixels, the model " + std::to_string(W) + "x" + std::to_string(H));
+    throw InputError(path, "",
+                     "is " + std::to_string(im.width) + "x" + std::to_string(im.height) + " pixels, the model " +
+                         std::to_string(W) + "x" + std::to_string(H));
   if (im.channels < 3) throw InputError(path, "", "needs R, G and B channels (one per colour channel of the model)");
   for (int c = 0; c < kChannels; ++c) {
     auto& pl = img.plane[std::size_t(c)];
@@ -156,9 +160,10 @@ TextureSet read_texture_folder(const std::string& dir, const std::string& format
     throw InputError(sp, "version", "texture folder version " + j.at("version").dump() + " is not supported (1)");
   const int w = json_int(j, sp, "width"), h = json_int(j, sp, "height"), t = json_int(j, sp, "terms");
   if (w != W || h != H || t != T)
-    throw InputError(sp, "", "textures of " + std::to_string(w) + "x" + std::to_string(h) + " pixels, " +
-                                 std::to_string(t) + " terms do not match the model (" + std::to_string(W) + "x" +
-                                 std::to_string(H) + ", " + std::to_string(T) + " terms)");
+    throw InputError(sp, "",
+                     "textures of " + std::to_string(w) + "x" + std::to_string(h) + " pixels, " + std::to_string(t) +
+                         " terms do not match the model (" + std::to_string(W) + "x" + std::to_string(H) + ", " +
+                         std::to_string(T) + " terms)");
   if (!j.contains("images") || !j.at("images").is_array()) throw InputError(sp, "images", "missing images array");
   TextureSet tex;
   tex.width = W;
@@ -203,7 +208,8 @@ TextureSet read_texture_folder(const std::string& dir, const std::string& format
       img = &tex.range;
       sc = &tex.range_scale;
     } else {
-      throw InputError(sp, where + ".name", "unknown texture '" + name + "' for a model of " + std::to_string(T) + " terms");
+      throw InputError(sp, where + ".name",
+                       "unknown texture '" + name + "' for a model of " + std::to_string(T) + " terms");
     }
     img->name = name;
     *sc = scale;
@@ -227,8 +233,9 @@ std::vector<float> read_mask(const std::string& path, int W, int H) {
     im = read_exr_image(path, nullptr, &warnings);
   }
   if (im.width != W || im.height != H)
-    throw InputError(path, "", "mask is " + std::to_string(im.width) + "x" + std::to_string(im.height) +
-                                   " pixels, the model " + std::to_string(W) + "x" + std::to_string(H));
+    throw InputError(path, "",
+                     "mask is " + std::to_string(im.width) + "x" + std::to_string(im.height) + " pixels, the model " +
+                         std::to_string(W) + "x" + std::to_string(H));
   const int colour = im.channels >= 3 ? 3 : 1;  // alpha (2nd or 4th channel) is ignored
   std::vector<float> v(std::size_t(W) * H);
   for (std::size_t p = 0; p < v.size(); ++p) {
@@ -236,7 +243,8 @@ std::vector<float> read_mask(const std::string& path, int W, int H) {
     for (int c = 0; c < colour; ++c) s += im.data[p * std::size_t(im.channels) + std::size_t(c)];
     v[p] = static_cast<float>(s / colour);
     if (!(v[p] >= 0.0f && v[p] <= 1.0f))
-      throw InputError(path, "pixel (" + std::to_string(p % std::size_t(W)) + ", " + std::to_string(p / std::size_t(W)) + ")",
+      throw InputError(path,
+                       "pixel (" + std::to_string(p % std::size_t(W)) + ", " + std::to_string(p / std::size_t(W)) + ")",
                        "mask value " + std::to_string(v[p]) + " is outside [0, 1]");
   }
   return v;

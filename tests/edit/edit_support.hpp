@@ -26,7 +26,8 @@ inline Model synthetic_model(int W, int H, int R, int T, std::uint64_t seed = 1,
       const double a = 0.45 * (1 + 0.3 * std::sin(0.3 * x + px) * std::cos(0.25 * y + py));
       // Discrete normalisation: sum_d exp(-|d|/l) ~ 2 pi l^2 (+ the centre pixel), in 1/mm^2.
       const double norm = a / ((2 * M_PI * l * l + 0.5) * pitch * pitch);
-      for (int s = 0; s < m.knot_count(); ++s) m.iso(c, i)[s] = static_cast<float>(norm * std::exp(-m.knots().radius(s) / l));
+      for (int s = 0; s < m.knot_count(); ++s)
+        m.iso(c, i)[s] = static_cast<float>(norm * std::exp(-m.knots().radius(s) / l));
     }
     if (kind != ModelKind::Ours || T == 0) continue;
     Factors& f = m.factors(c);

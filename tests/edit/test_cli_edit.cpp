@@ -30,7 +30,9 @@ struct Files {
     write_model(donor, test::synthetic_model(10, 8, 3, 3, 2, 0.2));
     write_model(sub, test::synthetic_model(16, 12, 3, 0, 3, 0.25, ModelKind::SubEdit));
   }
-  test::CliResult edit(const std::string& args) { return test::run_cli("edit '" + model + "' -o '" + out + "' " + args); }
+  test::CliResult edit(const std::string& args) {
+    return test::run_cli("edit '" + model + "' -o '" + out + "' " + args);
+  }
 };
 
 }  // namespace
@@ -70,7 +72,8 @@ TEST_CASE("cli edit: recipes from JSON, masks, selection out", "[edit][cli]") {
   const std::string mpath = f.t.file("mask.png");
   write_png(mpath, mask, PngOptions{8, false, 1.0});
   write_text(f.t.file("r.json"), R"({"format": "lucent-edit-recipe", "version": 1, "edits": [
-      {"op": "albedo", "set": [0.3, 0.3, 0.3], "selection": {"mask": ")" + mpath + R"("}},
+      {"op": "albedo", "set": [0.3, 0.3, 0.3], "selection": {"mask": ")" +
+                                     mpath + R"("}},
       {"op": "range", "factor": [1.2, 1.2, 1.2]}]})");
   const std::string sel = f.t.file("sel.png");
   const auto r = f.edit("--recipe '" + f.t.file("r.json") + "' --selection-out '" + sel + "' -q");
@@ -162,8 +165,9 @@ TEST_CASE("cli view: every picture kind is written", "[edit][cli]") {
   Files f;
   const std::string edited = f.t.file("e.exr");
   REQUIRE(test::run_cli("edit '" + f.model + "' -o '" + edited + "' range:factor=2 -q").code == 0);
-  for (const std::string& mode : std::vector<std::string>{"--sheet", "--maps", "--lit", "--profiles 3,4/10,8 --compare '" + f.sub + "'",
-                                 "--before '" + f.model + "'"}) {
+  for (const std::string& mode :
+       std::vector<std::string>{"--sheet", "--maps", "--lit", "--profiles 3,4/10,8 --compare '" + f.sub + "'",
+                                "--before '" + f.model + "'"}) {
     const std::string png = f.t.file("v.png");
     fs::remove(png);
     const auto r = test::run_cli("view '" + edited + "' " + mode + " -o '" + png + "'");

@@ -43,7 +43,9 @@ void random_maps(Model& m, unsigned seed) {
 
 TEST_CASE("edit: albedo and range maps equal the profile sums of their definition", "[edit][maps]") {
   Model m = test::synthetic_model(14, 11, 4, 3, 7);
-  SECTION("unedited, cached") { compare_maps(m, Editor(m).maps(), 1e-5); }
+  SECTION("unedited, cached") {
+    compare_maps(m, Editor(m).maps(), 1e-5);
+  }
   SECTION("unedited, no cache") {
     EditorOptions o;
     o.cache_bytes = 0;

@@ -7,8 +7,8 @@
 
 #include <chrono>
 #include <cmath>
-#include <ctime>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -116,16 +116,16 @@ void run_bench_edit(const BenchEditArgs& a) {
   // Alternate up and down so that the range maps stay near 1 over the repeats.
   int flip = 0;
   put("range_seconds", best_of(a.repeats, [&] {
-    const double f = flip++ % 2 ? 1 / 1.5 : 1.5;
-    ed->range({{f, f, f}}, sel);
-  }));
+        const double f = flip++ % 2 ? 1 / 1.5 : 1.5;
+        ed->range({{f, f, f}}, sel);
+      }));
   so.falloff = 0.3;
   const Selection narrow = soft_selection(m, so);
   j["narrow_selected_points"] = narrow.count(m.points());
   put("range_narrow_seconds", best_of(a.repeats, [&] {
-    const double f = flip++ % 2 ? 1 / 1.5 : 1.5;
-    ed->range({{f, f, f}}, narrow);
-  }));
+        const double f = flip++ % 2 ? 1 / 1.5 : 1.5;
+        ed->range({{f, f, f}}, narrow);
+      }));
   StrokeEdit st;
   const double y = a.size / 2 + 0.5, x0 = a.size / 2 - 25;
   st.points = {{x0, y}, {x0 + 50, y}};
@@ -172,10 +172,14 @@ void run_bench_edit(const BenchEditArgs& a) {
 void add_bench_edit(CLI::App& bench) {
   auto a = std::make_shared<BenchEditArgs>();
   auto* cmd = bench.add_subcommand("edit", "Editing speed: maps, soft selection, albedo/range edits, blocking stroke");
-  cmd->add_option("--size", a->size, "Model width and height in points")->capture_default_str()->check(CLI::Range(8, 2048));
+  cmd->add_option("--size", a->size, "Model width and height in points")
+      ->capture_default_str()
+      ->check(CLI::Range(8, 2048));
   cmd->add_option("--terms", a->terms, "NMF terms T")->capture_default_str()->check(CLI::Range(1, 128));
   cmd->add_option("--radius", a->radius, "Window radius R")->capture_default_str()->check(CLI::Range(1, 64));
-  cmd->add_option("--repeats", a->repeats, "Timed repeats (best counts)")->capture_default_str()->check(CLI::Range(1, 100));
+  cmd->add_option("--repeats", a->repeats, "Timed repeats (best counts)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100));
   cmd->add_flag("--json", a->json, "Machine-readable output");
   cmd->callback([a] { run_bench_edit(*a); });
 }

@@ -68,8 +68,9 @@ nlohmann::json stats_json(const AppearanceMaps& m) {
 
 void print_stats(const char* label, const AppearanceMaps& m) {
   const auto a = map_stats(m.albedo), r = map_stats(m.range_mm);
-  fmt::print("{:<7} albedo R/G/B mean {:.4f} {:.4f} {:.4f} (max {:.4f} {:.4f} {:.4f}), range mean {:.3f} {:.3f} {:.3f} mm\n",
-             label, a[0].mean, a[1].mean, a[2].mean, a[0].max, a[1].max, a[2].max, r[0].mean, r[1].mean, r[2].mean);
+  fmt::print(
+      "{:<7} albedo R/G/B mean {:.4f} {:.4f} {:.4f} (max {:.4f} {:.4f} {:.4f}), range mean {:.3f} {:.3f} {:.3f} mm\n",
+      label, a[0].mean, a[1].mean, a[2].mean, a[0].max, a[1].max, a[2].max, r[0].mean, r[1].mean, r[2].mean);
 }
 
 // The steps: --reset first, then the recipe's, then the command line's.
@@ -85,12 +86,10 @@ std::vector<EditStep> collect_steps(const EditArgs& a) {
   return steps;
 }
 
-void run_edit(const EditArgs& a) {
-  // Declare and check every file before reading the model (cheap failures first).
-  OutputSet files;
+// Every input and output of the steps, declared and checked before any model is read.
+void declare_files(const EditArgs& a, const std::vector<EditStep>& steps, OutputSet& files) {
   files.input(a.model, "model");
   if (!a.recipe.empty()) files.input(a.recipe, "--recipe");
-  const std::vector<EditStep> steps = collect_steps(a);
   for (const EditStep& st : steps) {
     if (st.op == "transfer" || st.op == "mix") files.input(st.path, st.where);
     if (st.selection.kind == SelectionSpec::Kind::Mask) files.input(st.selection.mask, st.where + " mask");
@@ -103,62 +102,40 @@ void run_edit(const EditArgs& a) {
   files.output(a.output, "-o");
   if (!a.selection_out.empty()) files.output(a.selection_out, "--selection-out");
   files.check();
+}
 
-  Model model = read_model(a.model);
-  std::map<std::string, Model> others;
-  std::vector<std::string> warnings;
-  RecipeInputs in;
-  in.model = [&](const std::string& path) -> const Model& {
-    auto it = others.find(path);
-    if (it == others.end()) it = others.emplace(path, read_model(path)).first;
-    return it->second;
-  };
-  in.mask = [](const std::string& path, int w, int h) { return read_mask(path, w, h); };
-  in.read_textures = [&](const std::string& dir, const std::string& format, int w, int h, int t) {
-    return read_texture_folder(dir, format, w, h, t, &warnings);
-  };
-  in.write_textures = [&](const std::string& dir, const TextureSet& tex) {
-    for (const std::string& f : texture_folder_files(tex))
-      if (f != "textures.json") files.output((std::filesystem::path(dir) / f).string(), dir);  // declared up front
-    files.check();  // the file names depend on T at this step: checked now, before writing
-    write_texture_folder(dir, tex, [&](const std::string& p) { return files.stage(p); });
-  };
-  check_recipe(steps, model, in);  // seeds, kinds and geometry before any work
-
-  const AppearanceMaps before = appearance_maps(model);
-  const int terms_before = model.terms();
-  Editor editor(std::move(model));
+struct Applied {
   std::vector<EditReport> reports;
-  std::vector<nlohmann::json> measures(steps.size());
+  std::vector<nlohmann::json> measures;  // per step: the block criterion (null otherwise)
   Selection last_selection;
-  {
-    ProgressBar bar("edit", double(steps.size()), "steps", a.quiet || a.json);
-    for (std::size_t n = 0; n < steps.size(); ++n) {
-      bar.update(double(n) / double(steps.size()), steps[n].op);
-      if (steps[n].selection.kind != SelectionSpec::Kind::All)
-        last_selection = make_selection(steps[n].selection, editor.model(), in);
-      std::unique_ptr<Model> before_step;
-      if (a.measure_block && steps[n].op == "block") before_step = std::make_unique<Model>(editor.model());
-      auto r = apply_recipe(editor, {steps[n]}, in);
-      reports.push_back(std::move(r.front()));
-      if (before_step)
-        measures[n] = block_json(measure_block(*before_step, editor.model(), steps[n].stroke), steps[n].stroke.strength);
-    }
-    bar.done();
-  }
-  for (const auto& r : reports)
-    for (const auto& w : r.warnings) warnings.push_back(r.op + ": " + w);
-  for (const auto& w : warnings) std::fprintf(stderr, "lucent: warning: %s\n", w.c_str());
+};
 
-  write_model(files.stage(a.output), editor.model());
-  if (!a.selection_out.empty()) {
-    const Model& m = editor.model();
-    Image sel(m.width(), m.height(), 1);
-    for (int i = 0; i < m.points(); ++i) sel.data[std::size_t(i)] = last_selection.at(i);
-    write_png(files.stage(a.selection_out), sel, PngOptions{16, false, 1.0});
+// The steps one by one (so the progress bar and the block measurements can sit between them).
+Applied apply_steps(const EditArgs& a, const std::vector<EditStep>& steps, Editor& editor, const RecipeInputs& in) {
+  Applied out;
+  out.measures.resize(steps.size());
+  ProgressBar bar("edit", double(steps.size()), "steps", a.quiet || a.json);
+  for (std::size_t n = 0; n < steps.size(); ++n) {
+    bar.update(double(n) / double(steps.size()), steps[n].op);
+    if (!a.selection_out.empty() && steps[n].selection.kind != SelectionSpec::Kind::All)
+      out.last_selection = make_selection(steps[n].selection, editor.model(), in);
+    std::unique_ptr<Model> before_step;
+    if (a.measure_block && steps[n].op == "block") before_step = std::make_unique<Model>(editor.model());
+    auto r = apply_recipe(editor, {steps[n]}, in);
+    out.reports.push_back(std::move(r.front()));
+    if (before_step)
+      out.measures[n] =
+          block_json(measure_block(*before_step, editor.model(), steps[n].stroke), steps[n].stroke.strength);
   }
-  files.commit();
+  bar.done();
+  return out;
+}
 
+// The report: per step the selection and time (and the block criterion), the maps before and after.
+void report(const EditArgs& a, const std::vector<EditStep>& steps, const Editor& editor, const AppearanceMaps& before,
+            int terms_before, const Applied& done, const std::vector<std::string>& warnings) {
+  const auto& reports = done.reports;
+  const auto& measures = done.measures;
   const AppearanceMaps& after = editor.maps();
   std::size_t selected = 0;
   for (const auto& r : reports) selected = std::max(selected, r.selected);
@@ -200,6 +177,52 @@ void run_edit(const EditArgs& a) {
   }
   print_stats("before", before);
   print_stats("after", after);
+}
+
+void run_edit(const EditArgs& a) {
+  OutputSet files;  // cheap failures first: every file is checked before the model is read
+  const std::vector<EditStep> steps = collect_steps(a);
+  declare_files(a, steps, files);
+  Model model = read_model(a.model);
+  std::map<std::string, Model> others;
+  std::vector<std::string> warnings;
+  RecipeInputs in;
+  in.model = [&](const std::string& path) -> const Model& {
+    auto it = others.find(path);
+    if (it == others.end()) it = others.emplace(path, read_model(path)).first;
+    return it->second;
+  };
+  in.mask = [](const std::string& path, int w, int h) { return read_mask(path, w, h); };
+  in.read_textures = [&](const std::string& dir, const std::string& format, int w, int h, int t) {
+    return read_texture_folder(dir, format, w, h, t, &warnings);
+  };
+  in.write_textures = [&](const std::string& dir, const TextureSet& tex) {
+    for (const std::string& f : texture_folder_files(tex))
+      if (f != "textures.json") files.output((std::filesystem::path(dir) / f).string(), dir);  // declared up front
+    files.check();  // the file names depend on T at this step: checked now, before writing
+    write_texture_folder(dir, tex, [&](const std::string& p) { return files.stage(p); });
+  };
+  check_recipe(steps, model, in);  // seeds, kinds and geometry before any work
+
+  const AppearanceMaps before = appearance_maps(model);
+  const int terms_before = model.terms();
+  Editor editor(std::move(model));
+  const Applied done = apply_steps(a, steps, editor, in);
+  const Selection& last_selection = done.last_selection;
+  for (const auto& r : done.reports)
+    for (const auto& w : r.warnings) warnings.push_back(r.op + ": " + w);
+  for (const auto& w : warnings) std::fprintf(stderr, "lucent: warning: %s\n", w.c_str());
+
+  write_model(files.stage(a.output), editor.model());
+  if (!a.selection_out.empty()) {
+    const Model& m = editor.model();
+    Image sel(m.width(), m.height(), 1);
+    for (int i = 0; i < m.points(); ++i) sel.data[std::size_t(i)] = last_selection.at(i);
+    write_png(files.stage(a.selection_out), sel, PngOptions{16, false, 1.0});
+  }
+  files.commit();
+
+  report(a, steps, editor, before, terms_before, done, warnings);
 }
 
 }  // namespace

@@ -79,8 +79,8 @@ void run_view(const ViewArgs& a) {
     std::vector<std::string> names{fmt::format("{} ({})", to_string(m.kind()), name)};
     for (std::size_t n = 0; n < others.size(); ++n) {
       models.push_back(&others[n]);
-      names.push_back(fmt::format("{} ({})", to_string(others[n].kind()),
-                                  std::filesystem::path(a.compare[n]).filename().string()));
+      names.push_back(
+          fmt::format("{} ({})", to_string(others[n].kind()), std::filesystem::path(a.compare[n]).filename().string()));
     }
     pic = profiles_sheet(models, names, a.sample.empty() ? nullptr : &s, parse_points(a.points, m), c);
   } else if (!a.before.empty()) {
@@ -100,9 +100,9 @@ void run_view(const ViewArgs& a) {
   } else {
     if (m.kind() != ModelKind::Ours || m.terms() == 0)
       throw InputError(a.model, "--sheet", "a SubEdit model has no F and H images (try --maps)");
-    pic = fh_sheet(m, c, a.terms,
-                   fmt::format("{}: F (top) and H (bottom), channel {}, white = the image's 99th percentile", name,
-                               a.channel));
+    pic = fh_sheet(
+        m, c, a.terms,
+        fmt::format("{}: F (top) and H (bottom), channel {}, white = the image's 99th percentile", name, a.channel));
   }
   write_png(files.stage(a.output), pic, PngOptions{8, false, 1.0});
   files.commit();
@@ -129,7 +129,9 @@ void add_view_command(CLI::App& app) {
   cmd->add_option("--channel", a->channel, "Colour channel of single-channel pictures")
       ->capture_default_str()
       ->check(CLI::IsMember({"R", "G", "B"}));
-  cmd->add_option("--terms", a->terms, "--sheet: at most this many terms")->capture_default_str()->check(CLI::Range(1, 4096));
+  cmd->add_option("--terms", a->terms, "--sheet: at most this many terms")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 4096));
   cmd->callback([a] { run_view(*a); });
 }
 

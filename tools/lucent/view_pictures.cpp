@@ -13,7 +13,9 @@ namespace {
 
 const char* const kRGB[kChannels] = {"R", "G", "B"};
 
-std::vector<float> to_float(const std::vector<double>& v) { return std::vector<float>(v.begin(), v.end()); }
+std::vector<float> to_float(const std::vector<double>& v) {
+  return std::vector<float>(v.begin(), v.end());
+}
 
 // One W x H plane through a colour map, magnified, with a caption.
 Image panel(const std::vector<float>& v, int W, int H, ColorMap map, double lo, double hi, bool log,
@@ -138,12 +140,14 @@ Image profiles_sheet(const std::vector<const Model*>& models, const std::vector<
 
 Image lit_image(const Model& m, int period, double white) {
   std::vector<float> E(std::size_t(m.points()));
-  for (int i = 0; i < m.points(); ++i) E[std::size_t(i)] = (i % m.width()) / std::max(1, period / 2) % 2 == 0 ? 1.0f : 0.0f;
+  for (int i = 0; i < m.points(); ++i)
+    E[std::size_t(i)] = (i % m.width()) / std::max(1, period / 2) % 2 == 0 ? 1.0f : 0.0f;
   const auto L = relight(m, E);
   Image out(m.width(), m.height(), 3);
   for (int i = 0; i < m.points(); ++i)
     for (int c = 0; c < kChannels; ++c)
-      out.data[std::size_t(i) * 3 + std::size_t(c)] = srgb_encode(static_cast<float>(L[std::size_t(c)][std::size_t(i)] / white));
+      out.data[std::size_t(i) * 3 + std::size_t(c)] =
+          srgb_encode(static_cast<float>(L[std::size_t(c)][std::size_t(i)] / white));
   return out;
 }
 
