@@ -242,17 +242,26 @@ ChannelProfiles::Sums ChannelProfiles::sums_scaled(int i, double s, const float*
     if (!subedit_) {
       const float* q0 = oy >= -R_ && oy <= R_ ? q + (oy + R_) * side : nullptr;
       const float* q1 = oy + 1 >= -R_ && oy + 1 <= R_ && ty != 0 ? q + (oy + 1 + R_) * side : nullptr;
-      float prev = 0;  // row[-R-1] = 0
-      for (int j = 0; j < side; ++j) {
-        const float cur = (q0 ? (1 - ty) * q0[j] : 0.0f) + (q1 ? ty * q1[j] : 0.0f);
-        lerp[j] = {prev, cur - prev};
-        prev = cur;
-      }
-      lerp[side] = {prev, -prev};  // row[R+1] = 0
+      // row[j] = (1 - ty) q0[j] + ty q1[j] (missing rows are 0), then (value, slope) pairs; the
+      // zero sample before and after the row pads the window's edge.
+      float* rw = w.row.data();
+      const float a0 = 1 - ty, a1 = ty;
+      if (q0 && q1)
+        for (int j = 0; j < side; ++j) rw[j] = a0 * q0[j] + a1 * q1[j];
+      else if (q0)
+        for (int j = 0; j < side; ++j) rw[j] = a0 * q0[j];
+      else if (q1)
+        for (int j = 0; j < side; ++j) rw[j] = a1 * q1[j];
+      else
+        for (int j = 0; j < side; ++j) rw[j] = 0;
+      lerp[0] = {0.0f, rw[0]};
+      for (int j = 1; j < side; ++j) lerp[j] = {rw[j - 1], rw[j] - rw[j - 1]};
+      lerp[side] = {rw[side - 1], -rw[side - 1]};
     }
     const int kb = (dy + R_) * side + R_;
-    float rs[2] = {0, 0}, rf[2] = {0, 0};
-    for (int dx = xa; dx <= xb; ++dx) {
+    // Two entries per step into separate accumulators (registers; independent chains pipeline).
+    float s0 = 0, s1 = 0, f0 = 0, f1 = 0;
+    auto entry = [&](int dx, float& rs, float& rf) {
       const Scratch::Col c = col[dx - xa];
       const Scratch::G2 gg = g[di[kb + dx]];
       float qv = 1.0f;
@@ -260,11 +269,17 @@ ChannelProfiles::Sums ChannelProfiles::sums_scaled(int i, double s, const float*
         const Scratch::Lerp l = lerp[c.ox];
         qv = l.a + c.tx * l.b;
       }
-      rs[dx & 1] += gg.g * qv;
-      rf[dx & 1] += gg.gr * qv;
+      rs += gg.g * qv;
+      rf += gg.gr * qv;
+    };
+    int dx = xa;
+    for (; dx + 1 <= xb; dx += 2) {
+      entry(dx, s0, f0);
+      entry(dx + 1, s1, f1);
     }
-    out.sum += double(rs[0]) + rs[1];
-    out.first += double(rf[0]) + rf[1];
+    if (dx <= xb) entry(dx, s0, f0);
+    out.sum += double(s0) + s1;
+    out.first += double(f0) + f1;
   }
   out.sum *= inv * inv;
   out.first *= inv * inv;
