@@ -57,6 +57,7 @@ WindowRadii::WindowRadii(const Window& win, const RadialKnots& knots) {
     distinct_index[std::size_t(k)] =
         static_cast<int>(std::lower_bound(distinct.begin(), distinct.end(), radius[std::size_t(k)]) - distinct.begin());
   radius_f.assign(radius.begin(), radius.end());
+  distinct_f.assign(distinct.begin(), distinct.end());
   for (double r : distinct) hat_distinct.push_back(knots.hat(r));
 }
 
@@ -71,7 +72,8 @@ ChannelProfiles::ChannelProfiles(const Model& m, int c, bool cache, int threads)
       S_(m.knot_count()),
       subedit_(m.kind() == ModelKind::SubEdit || m.terms() == 0),
       radii_(m.window(), m.knots()) {
-  for (int k = 0; k + 1 < S_; ++k) inv_width_.push_back(1.0 / (m.knots().radius(k + 1) - m.knots().radius(k)));
+  for (int k = 0; k + 1 < S_; ++k)
+    inv_width_f_.push_back(static_cast<float>(1.0 / (m.knots().radius(k + 1) - m.knots().radius(k))));
   if (subedit_) return;
   const Factors& f = m.factors(c);
   const int N = m.points();
@@ -142,7 +144,7 @@ ChannelProfiles::Scratch ChannelProfiles::scratch() const {
   w.hats.resize(nd);
   w.col.resize(static_cast<std::size_t>(2 * R_ + 1));
   w.row.assign(static_cast<std::size_t>(2 * R_ + 3), 0.0f);
-  w.lerp.assign(static_cast<std::size_t>(2 * R_ + 2), Scratch::Lerp{});
+
   return w;
 }
 
@@ -159,23 +161,24 @@ void ChannelProfiles::g_table(int i, double s, Scratch& w) const {
     }
   } else {
     // The hats of the scaled radii by a merge with the knots (both ascending), as hats_sorted()
-    // but with the knot widths' inverses precomputed: this runs for every point of a range edit.
+    // but in float with the knot widths' inverses precomputed: this runs for every point of a
+    // range edit. Ours interpolates P linearly (branch-free); SubEdit sqrt P (g_at).
     const std::vector<float>& kr = m_.knots().radii();
-    const double last = kr[std::size_t(S_ - 1)], inv = 1.0 / s;
+    const float last = kr[std::size_t(S_ - 1)], inv = static_cast<float>(1.0 / s);
+    const bool ours = !subedit_ || m_.kind() == ModelKind::Ours;
     int seg = 0;
     for (int j = 0; j < nd; ++j) {
-      const double r = radii_.distinct[std::size_t(j)] * inv;
-      RadialKnots::Hat h;
+      const float r = radii_.distinct_f[std::size_t(j)] * inv;
+      float gv;
       if (r >= last) {
-        h = r <= last * (1 + 1e-6) ? RadialKnots::Hat{S_ - 2, 0.0f, 1.0f} : RadialKnots::Hat{S_ - 2, 0.0f, 0.0f};
+        gv = r <= last * (1 + 1e-6f) ? static_cast<float>(g_at(v, RadialKnots::Hat{S_ - 2, 0.0f, 1.0f})) : 0.0f;
       } else {
-        const float rf = static_cast<float>(r);
-        while (seg + 1 < S_ - 1 && rf >= kr[std::size_t(seg + 1)]) ++seg;
-        const double t = (r - kr[std::size_t(seg)]) * inv_width_[std::size_t(seg)];
-        h = {seg, static_cast<float>(1 - t), static_cast<float>(t)};
+        while (seg + 1 < S_ - 1 && r >= kr[std::size_t(seg + 1)]) ++seg;
+        const float t = (r - kr[std::size_t(seg)]) * inv_width_f_[std::size_t(seg)];
+        gv = ours ? std::max(0.0f, (1 - t) * v[seg] + t * v[seg + 1])
+                  : static_cast<float>(g_at(v, RadialKnots::Hat{seg, 1 - t, t}));
       }
-      const float gv = static_cast<float>(g_at(v, h));
-      g[j] = {gv, gv * static_cast<float>(radii_.distinct[std::size_t(j)])};
+      g[j] = {gv, gv * radii_.distinct_f[std::size_t(j)]};
     }
   }
 }
@@ -224,7 +227,7 @@ ChannelProfiles::Sums ChannelProfiles::sums_scaled(int i, double s, const float*
   Sums out;
   // P'(d) = 1/s^2 G(|d|/s) (f_i . h)(x + d/s), H bilinear as in Model::profile: the column weights
   // are the same in every row, and each row of the window first blends its two rows of q into
-  // (value, slope) pairs, so an entry is one lerp.
+  // one padded row, so an entry is one lerp.
   const double inv = 1.0 / s, lim = R_ + 1e-9;
   const int reach = static_cast<int>(std::floor(lim * s));  // |dx| <= reach  <=>  |dx / s| <= R
   const int xa = std::max(x_lo, -reach), xb = std::min(x_hi, reach);
@@ -234,7 +237,7 @@ ChannelProfiles::Sums ChannelProfiles::sums_scaled(int i, double s, const float*
     const double ex = x + dx * inv, fx = std::floor(ex);
     col[dx - xa] = {static_cast<int>(fx) - x + R_ + 1, static_cast<float>(ex - fx)};  // index into the padded row
   }
-  Scratch::Lerp* lerp = w.lerp.data();
+  float* rw = w.row.data();  // one row of q blended over y, padded with a zero at both ends
   for (int dy = ya; dy <= yb; ++dy) {
     const double ey = y + dy * inv, fy = std::floor(ey);
     const int oy = static_cast<int>(fy) - y;
@@ -242,21 +245,17 @@ ChannelProfiles::Sums ChannelProfiles::sums_scaled(int i, double s, const float*
     if (!subedit_) {
       const float* q0 = oy >= -R_ && oy <= R_ ? q + (oy + R_) * side : nullptr;
       const float* q1 = oy + 1 >= -R_ && oy + 1 <= R_ && ty != 0 ? q + (oy + 1 + R_) * side : nullptr;
-      // row[j] = (1 - ty) q0[j] + ty q1[j] (missing rows are 0), then (value, slope) pairs; the
-      // zero sample before and after the row pads the window's edge.
-      float* rw = w.row.data();
+      // rw[1 + j] = (1 - ty) q0[j] + ty q1[j] (missing rows are 0); rw[0] and rw[side + 1] stay 0
+      // and pad the window's edges.
       const float a0 = 1 - ty, a1 = ty;
       if (q0 && q1)
-        for (int j = 0; j < side; ++j) rw[j] = a0 * q0[j] + a1 * q1[j];
+        for (int j = 0; j < side; ++j) rw[j + 1] = a0 * q0[j] + a1 * q1[j];
       else if (q0)
-        for (int j = 0; j < side; ++j) rw[j] = a0 * q0[j];
+        for (int j = 0; j < side; ++j) rw[j + 1] = a0 * q0[j];
       else if (q1)
-        for (int j = 0; j < side; ++j) rw[j] = a1 * q1[j];
+        for (int j = 0; j < side; ++j) rw[j + 1] = a1 * q1[j];
       else
-        for (int j = 0; j < side; ++j) rw[j] = 0;
-      lerp[0] = {0.0f, rw[0]};
-      for (int j = 1; j < side; ++j) lerp[j] = {rw[j - 1], rw[j] - rw[j - 1]};
-      lerp[side] = {rw[side - 1], -rw[side - 1]};
+        for (int j = 0; j < side; ++j) rw[j + 1] = 0;
     }
     const int kb = (dy + R_) * side + R_;
     // Two entries per step into separate accumulators (registers; independent chains pipeline).
@@ -266,8 +265,8 @@ ChannelProfiles::Sums ChannelProfiles::sums_scaled(int i, double s, const float*
       const Scratch::G2 gg = g[di[kb + dx]];
       float qv = 1.0f;
       if (!subedit_) {
-        const Scratch::Lerp l = lerp[c.ox];
-        qv = l.a + c.tx * l.b;
+        const float r0 = rw[c.ox];
+        qv = r0 + c.tx * (rw[c.ox + 1] - r0);
       }
       rs += gg.g * qv;
       rf += gg.gr * qv;

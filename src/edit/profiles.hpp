@@ -18,6 +18,7 @@ struct WindowRadii {
   std::vector<RadialKnots::Hat> hat;           ///< hats at |d_k| (range scale 1)
   std::vector<RadialKnots::Hat> hat_distinct;  ///< hats at the distinct radii (range scale 1)
   std::vector<float> radius_f;                 ///< |d_k| as float
+  std::vector<float> distinct_f;               ///< the distinct radii as float
   WindowRadii(const Window& win, const RadialKnots& knots);
 };
 
@@ -40,13 +41,9 @@ class ChannelProfiles {
       int ox = 0;  ///< index of the left sample in the padded row
       float tx = 0;
     };
-    struct Lerp {
-      float a = 0, b = 0;  ///< row value and slope to the next sample
-    };
     std::vector<float> q, row;
     std::vector<G2> g;
     std::vector<Col> col;
-    std::vector<Lerp> lerp;
     std::vector<double> r;
     std::vector<RadialKnots::Hat> hats;
   };
@@ -73,7 +70,7 @@ class ChannelProfiles {
   int c_, W_, H_, R_, K_, T_, S_;  // T_ follows the model (refresh)
   bool subedit_;
   WindowRadii radii_;
-  std::vector<double> inv_width_;  ///< 1 / (r_{s+1} - r_s)
+  std::vector<float> inv_width_f_;  ///< 1 / (r_{s+1} - r_s)
   std::vector<float> Ht_;          ///< H transposed, [j][t]
   std::vector<float> cache_;       ///< [i][k]
 };
