@@ -71,8 +71,8 @@ class ChannelProfiles {
   bool subedit_;
   WindowRadii radii_;
   std::vector<float> inv_width_f_;  ///< 1 / (r_{s+1} - r_s)
-  std::vector<float> Ht_;          ///< H transposed, [j][t]
-  std::vector<float> cache_;       ///< [i][k]
+  std::vector<float> Ht_;           ///< H transposed, [j][t]
+  std::vector<float> cache_;        ///< [i][k]
 };
 
 /// Hat weights for radii sorted ascending (a merge with the knots, O(n + S)), equal to
