@@ -191,7 +191,7 @@ TEST_CASE("edit: an edited model saves and loads exactly, with its recipe", "[ed
   CHECK(Editor(back).maps().albedo[1] == e.maps().albedo[1]);
 }
 
-TEST_CASE("edit: transfer resamples a donor of another size, pitch and T; target keeps its albedo", "[edit][ops]") {
+TEST_CASE("edit: transfer resamples a donor of another size, pitch and T and the target keeps its albedo", "[edit][ops]") {
   const Model target = test::synthetic_model(16, 12, 4, 3, 6, 0.25);
   const Model donor = test::synthetic_model(9, 7, 4, 2, 9, 0.2);
   Editor e(target);
@@ -252,7 +252,7 @@ TEST_CASE("edit: filtering F and H keeps the albedo and stays non-negative", "[e
   check_untouched(m0, e.model(), sel);
 }
 
-TEST_CASE("edit: mix interpolates the components; equal albedos stay", "[edit][ops]") {
+TEST_CASE("edit: mix interpolates the components and equal albedos stay", "[edit][ops]") {
   Editor a(test::synthetic_model(14, 10, 4, 3, 1)), b(test::synthetic_model(14, 10, 4, 2, 2));
   a.albedo({AlbedoMode::Set, {0.4, 0.35, 0.3}});
   b.albedo({AlbedoMode::Set, {0.4, 0.35, 0.3}});
