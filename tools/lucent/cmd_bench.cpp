@@ -57,11 +57,8 @@ void add_bench_command(CLI::App& app) {
   peak->callback([pa] { run_peak(*pa); });
   add_bench_nmf(*bench);
   add_bench_acquire(*bench);
-<<<<<<< HEAD
-  add_bench_render(*bench);
-=======
   add_bench_edit(*bench);
->>>>>>> main
+  add_bench_render(*bench);
 }
 
 }  // namespace lucent::cli
