@@ -95,7 +95,10 @@ static float4 profile(int m, float2 d, MATERIAL_ARGS) {
 static float4 measured(int m, float2 d, MATERIAL_ARGS) {
   if (fabs(d.x) > WINDOW_HALF || fabs(d.y) > WINDOW_HALF) return (float4)(0.0f);
   const int x = m % W, y = m / W;
-  const float ex = reflect_into(x + d.x, W) - x, ey = reflect_into(y + d.y, H) - y;
+  // An exit past the sample's edge has no data: x's response at the mirrored offset (same
+  // distance, the direction reflected at the edge) stands for it.
+  const float ex = (x + d.x < 0.0f || x + d.x > W - 1) ? -d.x : d.x;
+  const float ey = (y + d.y < 0.0f || y + d.y > H - 1) ? -d.y : d.y;
   const int x0 = (int)floor(ex), y0 = (int)floor(ey);
   const float tx = ex - x0, ty = ey - y0;
   const int lox = max(-R, -x), hix = min(R, W - 1 - x), loy = max(-R, -y), hiy = min(R, H - 1 - y);

@@ -81,7 +81,9 @@ double MaterialEval::profile(int c, int m, double dx, double dy) const {
 double MaterialEval::measured(int c, int m, double dx, double dy) const {
   if (std::fabs(dx) > R_ + 0.5 || std::fabs(dy) > R_ + 0.5) return 0;
   const int x = m % W_, y = m / W_;
-  const double ex = reflect(x + dx, W_) - x, ey = reflect(y + dy, H_) - y;
+  // An exit past the sample's edge has no data: x's response at the mirrored offset (same
+  // distance, the direction reflected at the edge) stands for it.
+  const double ex = (x + dx < 0 || x + dx > W_ - 1) ? -dx : dx, ey = (y + dy < 0 || y + dy > H_ - 1) ? -dy : dy;
   const int x0 = int(std::floor(ex)), y0 = int(std::floor(ey));
   const double tx = ex - x0, ty = ey - y0;
   const Window win = sample_->window();

@@ -4,7 +4,8 @@
 //   SubEdit  R^ = sqrt(P_xi(r) P_xo(r))  (edit maps as above, no F H)
 //   measured R  = (R_d(x_i, x_i + d_i) + R_d(x_o, x_o + d_o)) / 2, the symmetrised data (DESIGN §1.2)
 // with d_i, d_o the offsets to the other point in each point's own sample plane (eq. 3; on a
-// plane d_o = -d_i). Lookups past the sample edge reflect back into it (the data ends there).
+// plane d_o = -d_i). Past the sample's edge the data end: the models read H at the position
+// reflected back into the sample; the measured data are read at the offset mirrored at the edge.
 // MaterialEval is the double-precision CPU reference; MaterialTables is what integrate.cl reads.
 #pragma once
 #include <array>

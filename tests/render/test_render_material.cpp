@@ -74,12 +74,13 @@ TEST_CASE("render material: the measured lookup returns the data and is symmetri
     const double expected = 0.5 * (s.at(c, i, s.window().index(1, 0)) + s.at(c, o, s.window().index(-1, 0)));
     CHECK(ev.pair(i, 1, 0, o, -1, 0)[c] == Approx(expected));
   }
-  // Bilinear between offsets, and a lookup past the sample edge reflects back into the data.
+  // Bilinear between offsets, and a lookup past the sample edge mirrors its offset.
   const double mid = ev.measured(0, i, 0.5, 0);
   CHECK(mid == Approx(0.5 * (s.at(0, i, s.window().index(0, 0)) + s.at(0, i, s.window().index(1, 0)))));
   const int corner = 1 * 10 + 1;
-  CHECK(ev.measured(0, corner, -2, 0) == Approx(s.at(0, corner, s.window().index(0, 0))));  // x = -1 -> 1
-  CHECK(ev.measured(0, corner, -3, 0) == Approx(s.at(0, corner, s.window().index(1, 0))));  // x = -2 -> 2
+  // Past the edge (x + dx < 0) the offset is mirrored: same distance, the other side.
+  CHECK(ev.measured(0, corner, -2, 0) == Approx(s.at(0, corner, s.window().index(2, 0))));
+  CHECK(ev.measured(0, corner, -3, 1) == Approx(s.at(0, corner, s.window().index(3, 1))));
   CHECK(ev.measured(0, i, 3.4, 0) == Approx(s.at(0, i, s.window().index(3, 0))));  // the edge pixel holds
   CHECK(ev.measured(0, i, 3.6, 0) == 0.0);  // outside the window
 }
