@@ -179,15 +179,47 @@ static float3 node_rd(int rep, float3 np, float4 c0, float4 c1, float3 po, float
 #endif
 }
 
+#if MODE == 2
+// An entry: source index, weight R G B and k = d ln R / ds, the weight's change when the source
+// moves by s (mm) towards the query (the relighting frame corrects for where the light falls).
+#define EMIT(src_index, w, k)                      \
+  do {                                             \
+    out_src[slot] = (uint)(src_index);             \
+    vstore_half4((float4)((w), (k)), slot++, out_w); \
+  } while (0)
+
+// R^_d from a source at p (material point ms, frame ts bs) to the query.
+static float3 rd_from(int ms, float3 ts, float3 bs, float3 p, float3 po, float3 to, float3 bo, int mo,
+                      float inv_pitch, MATERIAL_ARGS) {
+  const float3 dd = po - p;
+  return pair_rd(ms, plane_offset(ts, bs, dd, inv_pitch), mo, plane_offset(to, bo, -dd, inv_pitch), MATERIAL_PASS);
+}
+// Its derivative for the source moved along u (central difference over +-h mm).
+static float3 rd_slope(int ms, float3 ts, float3 bs, float3 p, float3 u, float h, float3 po, float3 to, float3 bo,
+                       int mo, float inv_pitch, MATERIAL_ARGS) {
+  return (rd_from(ms, ts, bs, p + h * u, po, to, bo, mo, inv_pitch, MATERIAL_PASS) -
+          rd_from(ms, ts, bs, p - h * u, po, to, bo, mo, inv_pitch, MATERIAL_PASS)) /
+         (2.0f * h);
+}
+static float log_slope(float3 w, float3 dw) {  // d ln(luminance) / ds
+  const float l = dot(w, (float3)(0.2126f, 0.7152f, 0.0722f));
+  return l > 0.0f ? dot(dw, (float3)(0.2126f, 0.7152f, 0.0722f)) / l : 0.0f;
+}
+#endif
+
+// MODE 0: M += w S_source. MODE 1/2: an entry (w, source), or, inside an open cut node (relighting
+// with eps_cut > 0), w times the piece's area added to that node's entry, which closes with the
+// area-weighted mean weight: exact when the irradiance is uniform over the cut node. Node entries
+// carry their weight's slope towards the query, so a frame can move them to where the light falls.
 __kernel void integrate(const int n, const int n_nodes, __global const float4* restrict vpos,
                         __global const float4* restrict vt, __global const float4* restrict vb,
-                        __global const int* restrict vmat,
-                        __global const float4* restrict vsrc, __global const float4* restrict node_lo,
-                        __global const float4* restrict node_hi, __global const float4* restrict node_pos,
-                        __global const int4* restrict node_info, const float eps, const float support2,
-                        const float inv_pitch, MATERIAL_ARGS, __global float4* restrict out_m,
-                        __global int* restrict out_count, __global const int* restrict offsets,
-                        __global uint* restrict out_src, __global half* restrict out_w, const int stride) {
+                        __global const int* restrict vmat, __global const float4* restrict vsrc,
+                        __global const float4* restrict node_lo, __global const float4* restrict node_hi,
+                        __global const float4* restrict node_pos, __global const int4* restrict node_info,
+                        const float eps, const float support2, const float inv_pitch, MATERIAL_ARGS,
+                        __global float4* restrict out_m, __global int* restrict out_count,
+                        __global const int* restrict offsets, __global uint* restrict out_src,
+                        __global half* restrict out_w, const int stride, const float eps_cut) {
   const int o = get_global_id(0) * stride;  // stride > 1: a subset of the queries (benchmarks)
   if (o >= n) return;
   const float3 po = vpos[o].xyz;
@@ -198,8 +230,25 @@ __kernel void integrate(const int n, const int n_nodes, __global const float4* r
 #if MODE == 2
   int slot = offsets[o];
 #endif
+#if MODE != 0
+  int cut = -1, cut_end = 0, cut_pieces = 0;  // the open cut node, the end of its subtree, pieces in it
+  float cut_area = 0.0f;
+  float3 cut_w = (float3)(0.0f), cut_dw = (float3)(0.0f), cut_u = (float3)(0.0f);
+  const float h = 0.5f / inv_pitch;  // half a pixel: the step of the weights' slope
+#endif
   int nd = 0;
-  while (nd < n_nodes) {
+  while (true) {
+#if MODE != 0
+    if (cut >= 0 && nd >= cut_end) {  // leaving the cut node's subtree: its entry, if anything was in reach
+#if MODE == 2
+      if (cut_pieces > 0) EMIT(n + cut, cut_w / cut_area, log_slope(cut_w, cut_dw));
+#else
+      if (cut_pieces > 0) ++count;
+#endif
+      cut = -1;
+    }
+#endif
+    if (nd >= n_nodes) break;
     const float4 lo = node_lo[nd], hi = node_hi[nd];
     const int4 info = node_info[nd];  // skip, first vertex, leaf vertex count (0: interior), representative
     const float3 gap = fmax(fmax(lo.xyz - po, po - hi.xyz), (float3)(0.0f));
@@ -210,6 +259,15 @@ __kernel void integrate(const int n, const int n_nodes, __global const float4* r
     }
     const float3 np = node_pos[3 * nd].xyz;
     const float3 dn = po - np;
+#if MODE != 0
+    if (cut < 0 && gap2 > 0.0f && lo.w < eps_cut * dot(dn, dn)) {  // opens a cut node
+      cut = nd, cut_end = info.x, cut_area = lo.w, cut_w = (float3)(0.0f), cut_pieces = 0;
+#if MODE == 2
+      cut_dw = (float3)(0.0f);
+      cut_u = normalize(dn);
+#endif
+    }
+#endif
     bool whole = gap2 > 0.0f && lo.w < eps * dot(dn, dn);
 #if EDGES
     if (whole) {
@@ -225,18 +283,29 @@ __kernel void integrate(const int n, const int n_nodes, __global const float4* r
 #endif
 #if MODE == 0
       acc += w * vsrc[n + nd].xyz;
-#elif MODE == 2
-      out_src[slot] = (uint)(n + nd);
-      vstore_half4((float4)(w, 0.0f), slot++, out_w);
+      count += QUAD ? 3 : 1;  // evaluations
+#elif MODE == 1
+      if (cut >= 0) ++cut_pieces;
+      else ++count;
+#else
+      {
+        const int rep = info.w;
+        const float3 u = cut >= 0 ? cut_u : normalize(dn);
+        const float3 dw = rd_slope(vmat[rep], vt[rep].xyz, vb[rep].xyz, np, u, h, po, to, bo, mo, inv_pitch, MATERIAL_PASS);
+        if (cut >= 0) {
+          cut_w += w * lo.w, cut_dw += dw * lo.w, ++cut_pieces;
+        } else {
+          EMIT(n + nd, w, log_slope(w, dw));
+        }
+      }
 #endif
-      count += MODE == 1 ? 1 : (QUAD ? 3 : 1);  // MODE 1 counts cut entries, the others evaluations
       nd = info.x;
       continue;
     }
     if (info.z > 0) {  // leaf: every vertex inside the support on its own
       for (int j = info.y; j < info.y + info.z; ++j) {
-        const float3 pj = vpos[j].xyz;
-        const float3 dj = po - pj;
+        const float4 pj = vpos[j];
+        const float3 dj = po - pj.xyz;
         if (dot(dj, dj) > support2) continue;
 #if MODE != 1
         const float3 w = pair_rd(vmat[j], plane_offset(vt[j].xyz, vb[j].xyz, dj, inv_pitch), mo,
@@ -244,11 +313,19 @@ __kernel void integrate(const int n, const int n_nodes, __global const float4* r
 #endif
 #if MODE == 0
         acc += w * vsrc[j].xyz;
-#elif MODE == 2
-        out_src[slot] = (uint)j;
-        vstore_half4((float4)(w, 0.0f), slot++, out_w);
-#endif
         ++count;
+#elif MODE == 1
+        if (cut >= 0) ++cut_pieces;
+        else ++count;
+#else
+        if (cut >= 0) {
+          const float3 dw = rd_slope(vmat[j], vt[j].xyz, vb[j].xyz, pj.xyz, cut_u, h, po, to, bo, mo, inv_pitch,
+                                     MATERIAL_PASS);
+          cut_w += w * pj.w, cut_dw += dw * pj.w, ++cut_pieces;
+        } else {
+          EMIT(j, w, 0.0f);  // a vertex sits where it is: no correction
+        }
+#endif
       }
       nd = info.x;
       continue;
@@ -265,15 +342,29 @@ __kernel void integrate(const int n, const int n_nodes, __global const float4* r
 
 // Relighting (MODE 2's entries fixed): M(x_o) = sum of cached weights x current source strengths.
 // Weights are stored as half (12 bytes an entry with the index): R^_d to 3 significant digits,
-// far below the hierarchy's own error, and a frame streams 25% fewer bytes.
+// far below the hierarchy's own error. A node entry's weight is taken at the node's irradiance-
+// weighted position of this frame, to first order: w (1 + k (shift . u)), shift = that position
+// minus the area centroid the weight was computed at, u = the direction to the query.
 __kernel void apply_cut(const int n, __global const int* restrict offsets, __global const uint* restrict src,
                         __global const half* restrict w, __global const float4* restrict vsrc,
-                        __global float4* restrict out_m) {
+                        __global const float4* restrict vpos, __global const float4* restrict centroid,
+                        __global const float4* restrict shift, __global float4* restrict out_m) {
   const int o = get_global_id(0);
   if (o >= n) return;
+  const float3 po = vpos[o].xyz;
   float3 acc = (float3)(0.0f);
   const int end = offsets[o + 1];
-  for (int e = offsets[o]; e < end; ++e) acc = fma(vload_half4(e, w).xyz, vsrc[src[e]].xyz, acc);
+  for (int e = offsets[o]; e < end; ++e) {
+    const uint s = src[e];
+    const float4 we = vload_half4(e, w);
+    float f = 1.0f;
+    if (s >= (uint)n && we.w != 0.0f) {
+      const int nd = (int)s - n;
+      const float3 u = normalize(po - centroid[nd].xyz);
+      f = clamp(1.0f + we.w * dot(shift[nd].xyz, u), 0.0f, 2.0f);
+    }
+    acc = fma(we.xyz * f, vsrc[s].xyz, acc);
+  }
   out_m[o] = (float4)(acc, 0.0f);
 }
 

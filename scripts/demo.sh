@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The main job on a fresh machine: builds lucent, then runs the whole pipeline on small built-in
 # data: acquire a chessboard sample with the Monte Carlo simulator (twice, with different seeds,
-# for the noise floor), fit our model and the SubEdit baseline, and print the Table-I comparison.
+# for the noise floor), fit our model and the SubEdit baseline, and print the Table-I comparison;
+# then render the three on a built-in knot, side by side (paper Fig. 1).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh
@@ -16,3 +17,6 @@ mkdir -p "$out"
 "$lucent" fit "$out/chessboard.exr" --terms 8 -o "$out/model.exr" --subedit "$out/subedit.exr"
 "$lucent" eval "$out/chessboard.exr" "$out/model.exr" "$out/subedit.exr" --independent "$out/chessboard-seed2.exr"
 echo "files in $out (open the .exr files in any HDR viewer: F.* and H.* layers are the paper's Fig. 4)" >&2
+"$lucent" render procedural:knot --sample "$out/chessboard.exr" --subedit "$out/subedit.exr" --model "$out/model.exr" \
+  --gltf "$out/knot.glb" -o "$out/render.png"
+echo "open $out/render.png: measured / SubEdit / ours rendered on a knot, with error maps (paper Fig. 1)" >&2

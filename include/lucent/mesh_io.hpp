@@ -13,12 +13,12 @@ namespace lucent {
 
 /// What read_gltf() found.
 struct GltfReadReport {
-  int primitives = 0;           ///< triangle primitives taken (TRIANGLES, TRIANGLE_STRIP, TRIANGLE_FAN)
-  int skipped_primitives = 0;   ///< points and lines (one warning)
-  int nodes = 0;                ///< scene nodes that carry a mesh
-  bool had_uvs = false;         ///< every taken primitive had TEXCOORD_0
-  bool had_normals = false;     ///< every taken primitive had NORMAL
-  MeshCleanReport clean;        ///< welding, degenerate triangles, normals
+  int primitives = 0;                 ///< triangle primitives taken (TRIANGLES, TRIANGLE_STRIP, TRIANGLE_FAN)
+  int skipped_primitives = 0;         ///< points and lines (one warning)
+  int nodes = 0;                      ///< scene nodes that carry a mesh
+  bool had_uvs = false;               ///< every taken primitive had TEXCOORD_0
+  bool had_normals = false;           ///< every taken primitive had NORMAL
+  MeshCleanReport clean;              ///< welding, degenerate triangles, normals
   std::vector<std::string> warnings;  ///< everything worth telling (clean-up warnings included)
 };
 

@@ -48,8 +48,8 @@ struct MappingOptions {
   /// UV mode: millimetres per UV unit; 0 = the UV map's mean scale sqrt(surface mm^2 / UV area),
   /// so the sample keeps its physical size on average.
   double mm_per_uv = 0;
-  WrapMode wrap = WrapMode::Mirror;  ///< mirror: the material continues without seams
-  Vec3d axis{0, 0, 1};               ///< planar: projection axis in mesh coordinates
+  WrapMode wrap = WrapMode::Mirror;         ///< mirror: the material continues without seams
+  Vec3d axis{0, 0, 1};                      ///< planar: projection axis in mesh coordinates
   double offset_x_mm = 0, offset_y_mm = 0;  ///< shift of the sample on the surface
   /// Scene scale: millimetres per mesh unit; 0 = fit the largest extent to fit_size_mm.
   double mm_per_unit = 0;
@@ -95,10 +95,10 @@ struct Light {
   Vec3d direction{0, 1, 1};  ///< directional: towards the light; ambient: up
   Vec3d position{0, 0, 0};
   Vec3d target{0, 0, 0};
-  bool auto_target = true;   ///< target = the object's centre
+  bool auto_target = true;  ///< target = the object's centre
   double cone_deg = 25, falloff_deg = 5;
-  double period_mm = 2.0;    ///< stripe period on the plane through the target, in mm
-  double duty = 0.5;         ///< lit fraction of a period
+  double period_mm = 2.0;      ///< stripe period on the plane through the target, in mm
+  double duty = 0.5;           ///< lit fraction of a period
   double orientation_deg = 0;  ///< stripe direction in the projector image (0 = vertical stripes)
   double elevation_deg = 25;   ///< back light: above the view axis
   bool shadows = true;
@@ -108,12 +108,12 @@ struct Light {
 };
 
 struct CameraOptions {
-  bool auto_frame = true;      ///< eye from azimuth / elevation, distance to fit the object
+  bool auto_frame = true;                            ///< eye from azimuth / elevation, distance to fit the object
   Vec3d eye{0, 0, 5}, target{0, 0, 0}, up{0, 1, 0};  ///< mesh coordinates (used when !auto_frame)
-  double fov_deg = 30;         ///< vertical field of view
-  double azimuth_deg = 30, elevation_deg = 20;  ///< auto-framing: around `up`, from +z towards +x
-  double margin = 1.08;        ///< auto-framing: bounding sphere x margin fills the view
-  double aspect = 4.0 / 3.0;   ///< image width / height (auto-framing fits both directions)
+  double fov_deg = 30;                               ///< vertical field of view
+  double azimuth_deg = 30, elevation_deg = 20;       ///< auto-framing: around `up`, from +z towards +x
+  double margin = 1.08;                              ///< auto-framing: bounding sphere x margin fills the view
+  double aspect = 4.0 / 3.0;                         ///< image width / height (auto-framing fits both directions)
 };
 
 /// The default lighting when a scene gives none: a key light from the upper left of the camera,
@@ -131,7 +131,7 @@ struct IntegratorOptions {
   Integrator method = Integrator::Hierarchical;
   /// A node is used whole when the query is outside it and area / dist^2 < epsilon.
   double epsilon = 0.05;
-  int leaf_size = 8;          ///< vertices per octree leaf
+  int leaf_size = 8;  ///< vertices per octree leaf
   /// A node used whole is evaluated by a 3-point rule along the direction to the query over the
   /// node's spread (its covariance): second-order accurate, 3 evaluations; false: once at its
   /// position (Jensen & Buhler's original).
@@ -149,11 +149,16 @@ struct IntegratorOptions {
   /// 1: every vertex; k > 1: only every k-th vertex in octree order is integrated (the others get
   /// 0): benchmarks time the brute force on a subset.
   int query_stride = 1;
+  /// Relighting only: > 0 aggregates the cached entries on a coarser cut, the nodes with
+  /// area / dist^2 < cut_epsilon: each holds the area-weighted mean of its pieces' weights (the
+  /// walk at `epsilon` inside it), exact where the irradiance is uniform over it. A frame then
+  /// costs the coarse cut's entries while the geometry keeps the fine cut's accuracy.
+  double cut_epsilon = 0;
 };
 
-/// Options for relight_cache(): a frame's cost is the number of cached entries alone, so the 3-point
-/// node rule (better weights for the same entries, paid once when the cut is built) at a larger
-/// epsilon pays off there; node positions are the area centroids (light-independent).
+/// Options for relight_cache(): the walk at the default epsilon, its entries aggregated on the
+/// cut at cut_epsilon 0.15 (a frame's cost is the number of cached entries alone), area-centroid
+/// node positions (light-independent).
 IntegratorOptions relight_options();
 
 /// Refractive index used when a scene gives none (the acquisition's default materials).
@@ -200,8 +205,8 @@ struct Pass2Result {
   double seconds = 0;          ///< wall time of pass 2 (node sums, traversal, readback)
   double octree_seconds = 0;   ///< building the octree (first use only; cached after)
   std::size_t octree_nodes = 0, octree_bytes = 0;
-  std::size_t evaluations = 0;  ///< R^_d evaluations (pair or node)
-  std::size_t device_bytes = 0; ///< device memory held by pass 2
+  std::size_t evaluations = 0;   ///< R^_d evaluations (pair or node)
+  std::size_t device_bytes = 0;  ///< device memory held by pass 2
 };
 
 struct CameraFrame {
@@ -280,13 +285,13 @@ class RelightCache {
 
 /// Everything `lucent render` needs besides the command line (docs/rendering.md, "Scene file").
 struct RenderScene {
-  std::string mesh;  ///< a .glb / .gltf path, or "procedural:<name>" (procedural_mesh_names())
+  std::string mesh;                    ///< a .glb / .gltf path, or "procedural:<name>" (procedural_mesh_names())
   std::string sample, subedit, model;  ///< material files: measured sample atlas, SubEdit model, our model
   MappingOptions mapping;
   std::vector<Light> lights;  ///< empty: default_lights()
   CameraOptions camera;
   int width = 800, height = 600, ssaa = 2;
-  double exposure = 0;  ///< 0: automatic (the reference rendering's bright end at 0.9)
+  double exposure = 0;                ///< 0: automatic (the reference rendering's bright end at 0.9)
   Rgb background{0.03, 0.03, 0.035};  ///< linear display value behind the object
   IntegratorOptions integrator;
   double ior = kDefaultIor;
@@ -308,10 +313,10 @@ double auto_exposure(const Image& rendering);
 double relative_error(const Image& a, const Image& ref, std::vector<float>* map = nullptr);
 
 struct SheetOptions {
-  double exposure = 1;      ///< applied to every panel (linear), then sRGB
+  double exposure = 1;                ///< applied to every panel (linear), then sRGB
   Rgb background{0.03, 0.03, 0.035};  ///< linear display value behind the object
-  int reference = 0;        ///< panel the error maps compare against; -1: no error maps
-  double error_max = 0.25;  ///< heat-map range [0, error_max]
+  int reference = 0;                  ///< panel the error maps compare against; -1: no error maps
+  double error_max = 0.25;            ///< heat-map range [0, error_max]
 };
 
 /// Renderings side by side, captioned with `labels`; below each but the reference, its relative

@@ -18,16 +18,32 @@ namespace {
 struct V3 {
   double x, y, z;
 };
-V3 v3(const Vec3f& a) { return {a.x, a.y, a.z}; }
-V3 sub(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-V3 cross(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
-double dot3(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-double norm(V3 a) { return std::sqrt(a.x * a.x + a.y * a.y + a.z * a.z); }
-Vec3f f3(V3 a) { return {float(a.x), float(a.y), float(a.z)}; }
+V3 v3(const Vec3f& a) {
+  return {a.x, a.y, a.z};
+}
+V3 sub(V3 a, V3 b) {
+  return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+V3 cross(V3 a, V3 b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+double dot3(V3 a, V3 b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+double norm(V3 a) {
+  return std::sqrt(a.x * a.x + a.y * a.y + a.z * a.z);
+}
+Vec3f f3(V3 a) {
+  return {float(a.x), float(a.y), float(a.z)};
+}
 
-bool finite3(const Vec3f& a) { return std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.z); }
+bool finite3(const Vec3f& a) {
+  return std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.z);
+}
 
-std::string at_vertex(std::size_t v) { return "vertex " + std::to_string(v); }
+std::string at_vertex(std::size_t v) {
+  return "vertex " + std::to_string(v);
+}
 
 }  // namespace
 
@@ -60,9 +76,9 @@ void Mesh::validate(const std::string& file) const {
   for (std::size_t t = 0; t < triangles.size(); ++t)
     for (std::uint32_t i : triangles[t])
       if (i >= positions.size())
-        throw InputError(file, "triangle " + std::to_string(t),
-                         "index " + std::to_string(i) + " out of range (" + std::to_string(positions.size()) +
-                             " vertices)");
+        throw InputError(
+            file, "triangle " + std::to_string(t),
+            "index " + std::to_string(i) + " out of range (" + std::to_string(positions.size()) + " vertices)");
 }
 
 std::vector<Vec3f> vertex_normals(const Mesh& mesh) {
@@ -190,8 +206,9 @@ MeshCleanReport clean_mesh(Mesh& m, const MeshCleanOptions& o, const std::string
   compact(m);
   if (o.compute_normals && recompute) {
     if (!m.normals.empty())
-      rep.warnings.push_back("welded vertices had different normals (a triangle soup with face normals): smooth "
-                             "vertex normals recomputed");
+      rep.warnings.push_back(
+          "welded vertices had different normals (a triangle soup with face normals): smooth "
+          "vertex normals recomputed");
     m.normals = vertex_normals(m);
     rep.normals_computed = true;
   } else if (!m.normals.empty()) {
@@ -265,7 +282,8 @@ Mesh knot(double detail) {
   const double a = 0.2;  // tube radius: thin against the knot, so back light passes through
   const double two_pi = 6.283185307179586;
   double length = 0;  // of the centre curve
-  for (int k = 0; k < 4096; ++k) length += norm(sub(knot_curve(two_pi * (k + 1) / 4096), knot_curve(two_pi * k / 4096)));
+  for (int k = 0; k < 4096; ++k)
+    length += norm(sub(knot_curve(two_pi * (k + 1) / 4096), knot_curve(two_pi * k / 4096)));
   return tube_grid(nu, nv, length / (two_pi * a), [&](double u, double v) {
     const double t = two_pi * u, h = 1e-4;
     const V3 c = knot_curve(t);
@@ -324,15 +342,21 @@ Mesh grid_patch(int n, double spacing) {
   return m;
 }
 
-std::vector<std::string> procedural_mesh_names() { return {"knot", "torus", "sphere", "patch"}; }
+std::vector<std::string> procedural_mesh_names() {
+  return {"knot", "torus", "sphere", "patch"};
+}
 
 Mesh procedural_mesh(const std::string& name, double detail) {
   if (!(detail > 0) || detail > 64) throw InputError("", "detail", "procedural mesh detail must be in (0, 64]");
   Mesh m;
-  if (name == "knot") m = knot(detail);
-  else if (name == "torus") m = torus(detail);
-  else if (name == "sphere") m = sphere(detail);
-  else if (name == "patch") m = grid_patch(std::max(2, int(std::lround(100 * std::sqrt(detail)))), 0.01);
+  if (name == "knot")
+    m = knot(detail);
+  else if (name == "torus")
+    m = torus(detail);
+  else if (name == "sphere")
+    m = sphere(detail);
+  else if (name == "patch")
+    m = grid_patch(std::max(2, int(std::lround(100 * std::sqrt(detail)))), 0.01);
   else {
     std::string known;
     for (const auto& n : procedural_mesh_names()) known += (known.empty() ? "" : ", ") + n;

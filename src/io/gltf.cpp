@@ -25,7 +25,9 @@ namespace {
 
 using Mat4 = std::array<double, 16>;  // column-major, like glTF
 
-Mat4 identity() { return {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}; }
+Mat4 identity() {
+  return {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+}
 
 Mat4 mul(const Mat4& a, const Mat4& b) {
   Mat4 r{};
@@ -61,10 +63,22 @@ Mat4 local_transform(const tinygltf::Node& n, const std::string& file, int index
     double x = n.rotation[0], y = n.rotation[1], z = n.rotation[2], w = n.rotation[3];
     const double l = std::sqrt(x * x + y * y + z * z + w * w);
     if (l > 0) x /= l, y /= l, z /= l, w /= l;
-    r = {1 - 2 * (y * y + z * z), 2 * (x * y + z * w),     2 * (x * z - y * w),     0,
-         2 * (x * y - z * w),     1 - 2 * (x * x + z * z), 2 * (y * z + x * w),     0,
-         2 * (x * z + y * w),     2 * (y * z - x * w),     1 - 2 * (x * x + y * y), 0,
-         0,                       0,                       0,                       1};
+    r = {1 - 2 * (y * y + z * z),
+         2 * (x * y + z * w),
+         2 * (x * z - y * w),
+         0,
+         2 * (x * y - z * w),
+         1 - 2 * (x * x + z * z),
+         2 * (y * z + x * w),
+         0,
+         2 * (x * z + y * w),
+         2 * (y * z - x * w),
+         1 - 2 * (x * x + y * y),
+         0,
+         0,
+         0,
+         0,
+         1};
   }
   return mul(t, mul(r, s));
 }
@@ -72,33 +86,56 @@ Mat4 local_transform(const tinygltf::Node& n, const std::string& file, int index
 int component_bytes(int type) {
   switch (type) {
     case TINYGLTF_COMPONENT_TYPE_BYTE:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+      return 1;
     case TINYGLTF_COMPONENT_TYPE_SHORT:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
+      return 2;
     case TINYGLTF_COMPONENT_TYPE_INT:
     case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
-    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
-    default: return 0;
+    case TINYGLTF_COMPONENT_TYPE_FLOAT:
+      return 4;
+    default:
+      return 0;
   }
 }
 
 // One component at p, as a double; normalized integers map to [0, 1] / [-1, 1] (glTF 3.11).
 double component(const unsigned char* p, int type, bool normalized) {
   switch (type) {
-    case TINYGLTF_COMPONENT_TYPE_FLOAT: { float f; std::memcpy(&f, p, 4); return f; }
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return normalized ? p[0] / 255.0 : p[0];
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: {
+      float f;
+      std::memcpy(&f, p, 4);
+      return f;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+      return normalized ? p[0] / 255.0 : p[0];
     case TINYGLTF_COMPONENT_TYPE_BYTE: {
       const auto v = static_cast<signed char>(p[0]);
       return normalized ? std::max(v / 127.0, -1.0) : v;
     }
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: { std::uint16_t v; std::memcpy(&v, p, 2); return normalized ? v / 65535.0 : v; }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+      std::uint16_t v;
+      std::memcpy(&v, p, 2);
+      return normalized ? v / 65535.0 : v;
+    }
     case TINYGLTF_COMPONENT_TYPE_SHORT: {
-      std::int16_t v; std::memcpy(&v, p, 2);
+      std::int16_t v;
+      std::memcpy(&v, p, 2);
       return normalized ? std::max(v / 32767.0, -1.0) : v;
     }
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: { std::uint32_t v; std::memcpy(&v, p, 4); return v; }
-    case TINYGLTF_COMPONENT_TYPE_INT: { std::int32_t v; std::memcpy(&v, p, 4); return v; }
-    default: return 0;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
+      std::uint32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_INT: {
+      std::int32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    default:
+      return 0;
   }
 }
 
@@ -119,8 +156,8 @@ class Reader {
     if (v.byteOffset > b.data.size() || v.byteLength > b.data.size() - v.byteOffset)
       throw InputError(file_, where,
                        "bufferView " + std::to_string(bv) + " (offset " + std::to_string(v.byteOffset) + ", length " +
-                           std::to_string(v.byteLength) + ") runs past its buffer of " +
-                           std::to_string(b.data.size()) + " bytes (truncated file?)");
+                           std::to_string(v.byteLength) + ") runs past its buffer of " + std::to_string(b.data.size()) +
+                           " bytes (truncated file?)");
     *length = v.byteLength;
     return b.data.data() + v.byteOffset;
   }
@@ -133,8 +170,8 @@ class Reader {
     const int nc = tinygltf::GetNumComponentsInType(static_cast<std::uint32_t>(a.type));
     const int cb = component_bytes(a.componentType);
     if (nc != components)
-      throw InputError(file_, at, "has " + std::to_string(nc) + " components per element, expected " +
-                                      std::to_string(components));
+      throw InputError(file_, at,
+                       "has " + std::to_string(nc) + " components per element, expected " + std::to_string(components));
     if (cb == 0) throw InputError(file_, at, "unsupported component type " + std::to_string(a.componentType));
     if (integer_only && (a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT))
       throw InputError(file_, at, "indices must be unsigned integers, not floats");
@@ -151,12 +188,13 @@ class Reader {
       if (stride <= 0) throw InputError(file_, at, "invalid byte stride");
       const std::size_t need = a.byteOffset + std::size_t(stride) * (a.count - 1) + elem;
       if (a.byteOffset > len || need > len)
-        throw InputError(file_, at, std::to_string(a.count) + " elements at stride " + std::to_string(stride) +
-                                        " need " + std::to_string(need) + " bytes, the bufferView holds " +
-                                        std::to_string(len));
+        throw InputError(file_, at,
+                         std::to_string(a.count) + " elements at stride " + std::to_string(stride) + " need " +
+                             std::to_string(need) + " bytes, the bufferView holds " + std::to_string(len));
       for (std::size_t e = 0; e < a.count; ++e)
         for (int c = 0; c < nc; ++c)
-          out[e * nc + c] = component(base + a.byteOffset + e * stride + std::size_t(c) * cb, a.componentType, a.normalized);
+          out[e * nc + c] =
+              component(base + a.byteOffset + e * stride + std::size_t(c) * cb, a.componentType, a.normalized);
     }
     if (a.sparse.isSparse) apply_sparse(a, nc, cb, at, out);
     for (std::size_t n = 0; n < out.size(); ++n)
@@ -166,7 +204,8 @@ class Reader {
   }
 
  private:
-  void apply_sparse(const tinygltf::Accessor& a, int nc, int cb, const std::string& at, std::vector<double>& out) const {
+  void apply_sparse(const tinygltf::Accessor& a, int nc, int cb, const std::string& at,
+                    std::vector<double>& out) const {
     const auto& sp = a.sparse;
     if (sp.count <= 0 || std::size_t(sp.count) > a.count)
       throw InputError(file_, at + " sparse", "count " + std::to_string(sp.count) + " is out of range");
@@ -189,7 +228,8 @@ class Reader {
         throw InputError(file_, at + " sparse.indices element " + std::to_string(s),
                          "index " + std::to_string(std::int64_t(target)) + " out of range");
       for (int c = 0; c < nc; ++c)
-        out[std::size_t(target) * nc + c] = component(vp + s * elem + std::size_t(c) * cb, a.componentType, a.normalized);
+        out[std::size_t(target) * nc + c] =
+            component(vp + s * elem + std::size_t(c) * cb, a.componentType, a.normalized);
     }
   }
 
@@ -244,9 +284,9 @@ Part read_primitive(const Reader& rd, const tinygltf::Model& m, int mesh_index, 
     idx.resize(raw.size());
     for (std::size_t k = 0; k < raw.size(); ++k) {
       if (raw[k] < 0 || raw[k] >= double(n))
-        throw InputError(file, where + ".indices element " + std::to_string(k),
-                         "index " + std::to_string(std::int64_t(raw[k])) + " out of range (" + std::to_string(n) +
-                             " vertices)");
+        throw InputError(
+            file, where + ".indices element " + std::to_string(k),
+            "index " + std::to_string(std::int64_t(raw[k])) + " out of range (" + std::to_string(n) + " vertices)");
       idx[k] = std::uint32_t(raw[k]);
     }
   } else {
@@ -259,8 +299,9 @@ Part read_primitive(const Reader& rd, const tinygltf::Model& m, int mesh_index, 
   const double a = world[0], b = world[4], c = world[8], d = world[1], e = world[5], f = world[9], g = world[2],
                h = world[6], i = world[10];
   const double det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g);
-  const std::array<double, 9> cof = {e * i - f * h, -(d * i - f * g), d * h - e * g, -(b * i - c * h), a * i - c * g,
-                                     -(a * h - b * g), b * f - c * e,  -(a * f - c * d), a * e - b * d};
+  const std::array<double, 9> cof = {e * i - f * h,    -(d * i - f * g), d * h - e * g,
+                                     -(b * i - c * h), a * i - c * g,    -(a * h - b * g),
+                                     b * f - c * e,    -(a * f - c * d), a * e - b * d};
   part.mesh.positions.resize(n);
   for (std::size_t v = 0; v < n; ++v) {
     const double x = pos[3 * v], y = pos[3 * v + 1], z = pos[3 * v + 2];
@@ -304,12 +345,14 @@ tinygltf::Model load(const std::string& path, std::vector<std::string>& warnings
   const std::string base = std::filesystem::path(path).parent_path().string();
   bool ok = false;
   if (bytes.size() >= 4 && bytes.compare(0, 4, "glTF") == 0) {
-    if (bytes.size() < 20) throw InputError(path, "header", "truncated binary glTF (" + std::to_string(bytes.size()) + " bytes)");
+    if (bytes.size() < 20)
+      throw InputError(path, "header", "truncated binary glTF (" + std::to_string(bytes.size()) + " bytes)");
     std::uint32_t length = 0;
     std::memcpy(&length, bytes.data() + 8, 4);
     if (length > bytes.size())
-      throw InputError(path, "header", "truncated: the header says " + std::to_string(length) + " bytes, the file has " +
-                                           std::to_string(bytes.size()));
+      throw InputError(path, "header",
+                       "truncated: the header says " + std::to_string(length) + " bytes, the file has " +
+                           std::to_string(bytes.size()));
     ok = loader.LoadBinaryFromMemory(&model, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()),
                                      static_cast<unsigned>(bytes.size()), base);
   } else {
@@ -349,18 +392,21 @@ Mesh read_gltf(const std::string& path, GltfReadReport* report) {
   std::function<void(int, const Mat4&, int)> visit = [&](int n, const Mat4& parent, int depth) {
     if (n < 0 || n >= int(model.nodes.size()))
       throw InputError(path, "scene", "node " + std::to_string(n) + " does not exist");
-    if (on_path.count(n) || depth > 256) throw InputError(path, "nodes[" + std::to_string(n) + "]", "node hierarchy has a cycle");
+    if (on_path.count(n) || depth > 256)
+      throw InputError(path, "nodes[" + std::to_string(n) + "]", "node hierarchy has a cycle");
     on_path.insert(n);
     const auto& node = model.nodes[n];
     const Mat4 world = mul(parent, local_transform(node, path, n));
     if (node.mesh >= 0) {
       if (node.mesh >= int(model.meshes.size()))
-        throw InputError(path, "nodes[" + std::to_string(n) + "].mesh", "mesh " + std::to_string(node.mesh) + " does not exist");
+        throw InputError(path, "nodes[" + std::to_string(n) + "].mesh",
+                         "mesh " + std::to_string(node.mesh) + " does not exist");
       ++rep.nodes;
       const auto& prims = model.meshes[node.mesh].primitives;
       for (int p = 0; p < int(prims.size()); ++p) {
         const int mode = prims[p].mode < 0 ? TINYGLTF_MODE_TRIANGLES : prims[p].mode;
-        if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP && mode != TINYGLTF_MODE_TRIANGLE_FAN) {
+        if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
+            mode != TINYGLTF_MODE_TRIANGLE_FAN) {
           ++rep.skipped_primitives;
           continue;
         }
@@ -388,7 +434,8 @@ Mesh read_gltf(const std::string& path, GltfReadReport* report) {
     for (auto t : p.mesh.triangles) mesh.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
   }
   if (mesh.triangles.empty())
-    throw InputError(path, "", rep.primitives == 0 ? "the scene has no triangle primitive" : "the scene has no triangles");
+    throw InputError(path, "",
+                     rep.primitives == 0 ? "the scene has no triangle primitive" : "the scene has no triangles");
   rep.clean = clean_mesh(mesh, {}, path);
   rep.warnings.insert(rep.warnings.end(), rep.clean.warnings.begin(), rep.clean.warnings.end());
   if (report) *report = std::move(rep);
@@ -425,8 +472,9 @@ int add_accessor(tinygltf::Model& m, int view, int component, int type, std::siz
 
 void write_gltf(const std::string& path, const Mesh& mesh, const std::vector<Vec3f>& colors, bool binary) {
   if (!colors.empty() && colors.size() != mesh.positions.size())
-    throw InputError(path, "COLOR_0", std::to_string(colors.size()) + " colours for " +
-                                          std::to_string(mesh.positions.size()) + " vertices");
+    throw InputError(
+        path, "COLOR_0",
+        std::to_string(colors.size()) + " colours for " + std::to_string(mesh.positions.size()) + " vertices");
   tinygltf::Model m;
   m.asset.version = "2.0";
   m.asset.generator = "lucent";
@@ -434,17 +482,20 @@ void write_gltf(const std::string& path, const Mesh& mesh, const std::vector<Vec
   tinygltf::Primitive prim;
   prim.mode = TINYGLTF_MODE_TRIANGLES;
   const int pv = add_view(m, mesh.positions, TINYGLTF_TARGET_ARRAY_BUFFER);
-  prim.attributes["POSITION"] = add_accessor(m, pv, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, mesh.positions.size());
+  prim.attributes["POSITION"] =
+      add_accessor(m, pv, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, mesh.positions.size());
   const auto b = mesh.bounds();  // POSITION needs min and max (glTF 2.0 §5.1.1)
   m.accessors.back().minValues = {b[0].x, b[0].y, b[0].z};
   m.accessors.back().maxValues = {b[1].x, b[1].y, b[1].z};
   if (!mesh.normals.empty()) {
     const int nv = add_view(m, mesh.normals, TINYGLTF_TARGET_ARRAY_BUFFER);
-    prim.attributes["NORMAL"] = add_accessor(m, nv, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, mesh.normals.size());
+    prim.attributes["NORMAL"] =
+        add_accessor(m, nv, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, mesh.normals.size());
   }
   if (mesh.has_uvs()) {
     const int uv = add_view(m, mesh.uvs, TINYGLTF_TARGET_ARRAY_BUFFER);
-    prim.attributes["TEXCOORD_0"] = add_accessor(m, uv, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC2, mesh.uvs.size());
+    prim.attributes["TEXCOORD_0"] =
+        add_accessor(m, uv, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC2, mesh.uvs.size());
   }
   if (!colors.empty()) {
     std::vector<Vec3f> c(colors);

@@ -52,20 +52,26 @@ void check_geometry(const render::Surface& s, const RenderMaterial& m) {
                          ")");
 }
 
-// Area x irradiance per sorted vertex, then per node; node positions.
-void upload_sources(cl::Runtime& rt, const render::Sources& src, cl::Buffer& vsrc, cl::Buffer& npos) {
-  std::vector<float> s, p;
+// Area x irradiance per sorted vertex, then per node.
+void upload_strengths(cl::Runtime& rt, const render::Sources& src, cl::Buffer& vsrc) {
+  std::vector<float> s;
   s.reserve((src.vertex.size() + src.node.size()) * 4);
   for (const auto& v : src.vertex) s.insert(s.end(), {float(v[0]), float(v[1]), float(v[2]), 0.0f});
   for (const auto& v : src.node) s.insert(s.end(), {float(v[0]), float(v[1]), float(v[2]), 0.0f});
+  if (vsrc.bytes() != s.size() * 4) vsrc = rt.alloc(s.size() * 4, CL_MEM_READ_ONLY);
+  rt.write(vsrc, s.data(), s.size() * 4);
+}
+
+// The strengths, and the node positions and covariances.
+void upload_sources(cl::Runtime& rt, const render::Sources& src, cl::Buffer& vsrc, cl::Buffer& npos) {
+  upload_strengths(rt, src, vsrc);
+  std::vector<float> p;
   for (std::size_t i = 0; i < src.pos.size(); ++i) {  // position, covariance xx yy zz, xy xz yz
     const auto& c = src.cov[i];
     push4(p, src.pos[i], 0.0f);
     p.insert(p.end(), {float(c[0]), float(c[1]), float(c[2]), 0.0f, float(c[3]), float(c[4]), float(c[5]), 0.0f});
   }
-  if (vsrc.bytes() != s.size() * 4) vsrc = rt.alloc(s.size() * 4, CL_MEM_READ_ONLY);
   if (npos.bytes() != p.size() * 4) npos = rt.alloc(p.size() * 4, CL_MEM_READ_ONLY);
-  rt.write(vsrc, s.data(), s.size() * 4);
   rt.write(npos, p.data(), p.size() * 4);
 }
 
@@ -97,12 +103,12 @@ void Renderer::Impl::ensure_octree(int leaf) {
   node_lo = rt().upload(lo, CL_MEM_READ_ONLY);
   node_hi = rt().upload(hi, CL_MEM_READ_ONLY);
   node_info = rt().upload(info, CL_MEM_READ_ONLY);
-  pass2_static_bytes = vpos.bytes() + vt.bytes() + vb.bytes() + vmat.bytes() + node_lo.bytes() + node_hi.bytes() +
-                       node_info.bytes();
+  pass2_static_bytes =
+      vpos.bytes() + vt.bytes() + vb.bytes() + vmat.bytes() + node_lo.bytes() + node_hi.bytes() + node_info.bytes();
 }
 
-Pass2Result Renderer::integrate(const RenderMaterial& material, const std::vector<Rgbf>& E,
-                                const IntegratorOptions& o, const CameraFrame& camera, double ior) {
+Pass2Result Renderer::integrate(const RenderMaterial& material, const std::vector<Rgbf>& E, const IntegratorOptions& o,
+                                const CameraFrame& camera, double ior) {
   Impl& im = *impl_;
   const render::Surface& s = im.surface;
   check_geometry(s, material);
@@ -110,6 +116,7 @@ Pass2Result Renderer::integrate(const RenderMaterial& material, const std::vecto
   if (!(o.epsilon >= 0) || !std::isfinite(o.epsilon)) throw InputError("", "epsilon", "must be finite and >= 0");
   if (o.leaf_size < 1 || o.leaf_size > 64) throw InputError("", "leaf_size", "must lie in 1 .. 64");
   if (o.query_stride < 1) throw InputError("", "query_stride", "must be >= 1");
+  if (!(o.cut_epsilon >= 0) || !std::isfinite(o.cut_epsilon)) throw InputError("", "cut_epsilon", "must be >= 0");
   Pass2Result r;
   auto t0 = std::chrono::steady_clock::now();
   const bool had = im.octree && im.leaf_size == o.leaf_size;
@@ -130,7 +137,7 @@ Pass2Result Renderer::integrate(const RenderMaterial& material, const std::vecto
   const double sup = render::support_mm(s, eval);
   k.args(n, int(t.nodes.size()), im.vpos, im.vt, im.vb, im.vmat, vsrc, im.node_lo, im.node_hi, npos, im.node_info,
          float(brute ? 0.0 : o.epsilon), float(sup * sup), float(1 / s.geometry.pitch_mm), dt.knots, dt.iso, dt.F,
-         dt.Ht, dt.edits, dt.window, out, counts, dummy, dummy, dummy, o.query_stride);
+         dt.Ht, dt.edits, dt.window, out, counts, dummy, dummy, dummy, o.query_stride, 0.0f);
   rt.fill_zero(out);
   rt.fill_zero(counts);
   const std::size_t queries = (std::size_t(n) + std::size_t(o.query_stride) - 1) / std::size_t(o.query_stride);
@@ -178,8 +185,7 @@ std::vector<std::array<double, 3>> Renderer::integrate_reference(const RenderMat
 
 IntegratorOptions relight_options() {
   IntegratorOptions o;
-  o.epsilon = 0.2;
-  o.node_quadrature = true;
+  o.cut_epsilon = 0.15;
   o.irradiance_weighted = false;
   return o;
 }
@@ -188,7 +194,7 @@ IntegratorOptions relight_options() {
 
 struct RelightCache::Impl {
   Renderer::Impl* r = nullptr;
-  cl::Buffer offsets, src, weights, vsrc, npos, out;
+  cl::Buffer offsets, src, weights, vsrc, npos, out, centroid, shift;
   cl::Kernel apply;
   std::size_t count = 0;
   double build_s = 0;
@@ -196,11 +202,16 @@ struct RelightCache::Impl {
 
 RelightCache::RelightCache(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 RelightCache::~RelightCache() = default;
-std::size_t RelightCache::entries() const { return impl_->count; }
-double RelightCache::build_seconds() const { return impl_->build_s; }
+std::size_t RelightCache::entries() const {
+  return impl_->count;
+}
+double RelightCache::build_seconds() const {
+  return impl_->build_s;
+}
 std::size_t RelightCache::device_bytes() const {
   return impl_->offsets.bytes() + impl_->src.bytes() + impl_->weights.bytes() + impl_->vsrc.bytes() +
-         impl_->npos.bytes() + impl_->out.bytes() + impl_->r->pass2_static_bytes;
+         impl_->npos.bytes() + impl_->out.bytes() + impl_->centroid.bytes() + impl_->shift.bytes() +
+         impl_->r->pass2_static_bytes;
 }
 
 std::unique_ptr<RelightCache> Renderer::relight_cache(const RenderMaterial& material, const IntegratorOptions& o) {
@@ -225,8 +236,8 @@ std::unique_ptr<RelightCache> Renderer::relight_cache(const RenderMaterial& mate
   auto set = [&](cl::Kernel& k, const cl::Buffer& out_count, const cl::Buffer& offs, const cl::Buffer& src_b,
                  const cl::Buffer& w_b) {
     k.args(n, int(t.nodes.size()), im.vpos, im.vt, im.vb, im.vmat, c->vsrc, im.node_lo, im.node_hi, c->npos,
-           im.node_info, eps, float(sup * sup), float(1 / im.surface.geometry.pitch_mm), dt.knots, dt.iso, dt.F,
-           dt.Ht, dt.edits, dt.window, dummy, out_count, offs, src_b, w_b, 1);
+           im.node_info, eps, float(sup * sup), float(1 / im.surface.geometry.pitch_mm), dt.knots, dt.iso, dt.F, dt.Ht,
+           dt.edits, dt.window, dummy, out_count, offs, src_b, w_b, 1, float(o.cut_epsilon));
   };
   cl::Kernel kc = rt.kernel("integrate.cl", "integrate", dt.host.defines + quad_define(o) + " -DMODE=1");
   set(kc, counts, dummy, dummy, dummy);
@@ -249,6 +260,10 @@ std::unique_ptr<RelightCache> Renderer::relight_cache(const RenderMaterial& mate
   set(kw, dummy, c->offsets, c->src, c->weights);
   rt.launch(kw, global, local);
   c->apply = rt.kernel("integrate.cl", "apply_cut", dt.host.defines + quad_define(o) + " -DMODE=0");
+  std::vector<float> cen;
+  for (const auto& nd : t.nodes) push4(cen, nd.centroid, 0.0f);  // where the node weights were taken
+  c->centroid = rt.upload(cen, CL_MEM_READ_ONLY);
+  c->shift = rt.alloc(cen.size() * 4, CL_MEM_READ_ONLY);
   c->out = rt.alloc(std::size_t(n) * 16);
   rt.finish();
   c->build_s = seconds_since(t0);
@@ -262,10 +277,15 @@ std::vector<Rgbf> RelightCache::exitance(const std::vector<Rgbf>& E, double* sec
   const auto t0 = std::chrono::steady_clock::now();
   cl::Runtime& rt = c.r->rt();
   const render::Octree& t = *c.r->octree;
-  const render::Sources src = render::make_sources(s, t, E, false);
-  upload_sources(rt, src, c.vsrc, c.npos);
+  // Where the light falls this frame: each node's irradiance-weighted position against its centroid.
+  const render::Sources src = render::make_sources(s, t, E, true);
+  upload_strengths(rt, src, c.vsrc);
+  std::vector<float> sh;
+  sh.reserve(t.nodes.size() * 4);
+  for (std::size_t k = 0; k < t.nodes.size(); ++k) push4(sh, src.pos[k] - t.nodes[k].centroid, 0.0f);
+  rt.write(c.shift, sh.data(), sh.size() * 4);
   const int n = int(s.size());
-  c.apply.args(n, c.offsets, c.src, c.weights, c.vsrc, c.out);
+  c.apply.args(n, c.offsets, c.src, c.weights, c.vsrc, c.r->vpos, c.centroid, c.shift, c.out);
   rt.launch(c.apply, cl::round_up(std::size_t(n), c.r->local_size()), c.r->local_size());
   std::vector<float> m(std::size_t(n) * 4);
   rt.read(c.out, m);

@@ -36,7 +36,9 @@ void Renderer::Impl::ensure_bvh_on_device() {
 namespace {
 // Offset of shadow-ray origins along the normal: a fraction of the mean edge, so a ray does not
 // hit the triangles around its own vertex.
-double ray_offset(const render::Surface& s) { return 0.05 * s.report.mean_edge_mm; }
+double ray_offset(const render::Surface& s) {
+  return 0.05 * s.report.mean_edge_mm;
+}
 }  // namespace
 
 Pass1Result Renderer::irradiance(const std::vector<Light>& lights, const CameraFrame& camera, double ior) const {

@@ -12,12 +12,18 @@ namespace lucent {
 
 const char* to_string(LightType t) {
   switch (t) {
-    case LightType::Directional: return "directional";
-    case LightType::Point: return "point";
-    case LightType::Spot: return "spot";
-    case LightType::Stripe: return "stripe";
-    case LightType::Back: return "back";
-    case LightType::Ambient: return "ambient";
+    case LightType::Directional:
+      return "directional";
+    case LightType::Point:
+      return "point";
+    case LightType::Spot:
+      return "spot";
+    case LightType::Stripe:
+      return "stripe";
+    case LightType::Back:
+      return "back";
+    case LightType::Ambient:
+      return "ambient";
   }
   return "?";
 }
@@ -69,8 +75,12 @@ double diffuse_transmittance(double eta) {
 
 namespace {
 
-Vec3 v3(Vec3d v) { return {v.x, v.y, v.z}; }
-bool finite(Vec3d v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+Vec3 v3(Vec3d v) {
+  return {v.x, v.y, v.z};
+}
+bool finite(Vec3d v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
 
 struct CamBasis {
   Vec3 right, up, back;  // back: towards the viewer
@@ -104,9 +114,7 @@ std::vector<ResolvedLight> resolve_lights(const std::vector<Light>& lights, cons
       const Vec3 v = v3(d);
       return L.camera_relative ? cb.right * v.x + cb.up * v.y + cb.back * v.z : v;
     };
-    auto point = [&](Vec3d p) {
-      return L.camera_relative ? dir(p) * radius : s.to_mm(v3(p));
-    };
+    auto point = [&](Vec3d p) { return L.camera_relative ? dir(p) * radius : s.to_mm(v3(p)); };
     ResolvedLight r;
     for (int c = 0; c < 3; ++c) r.rgb[c] = L.color[c] * L.intensity;
     r.shadows = L.shadows;
@@ -126,7 +134,7 @@ std::vector<ResolvedLight> resolve_lights(const std::vector<Light>& lights, cons
       case LightType::Point:
       case LightType::Spot:
       case LightType::Stripe: {
-        r.type = L.type == LightType::Point ? KernelLight::Point
+        r.type = L.type == LightType::Point  ? KernelLight::Point
                  : L.type == LightType::Spot ? KernelLight::Spot
                                              : KernelLight::Stripe;
         r.position = point(L.position);
@@ -161,10 +169,10 @@ std::vector<ResolvedLight> resolve_lights(const std::vector<Light>& lights, cons
 std::vector<float> pack_lights(const std::vector<ResolvedLight>& lights) {
   std::vector<float> p;
   for (const ResolvedLight& l : lights) {
-    const float v[20] = {float(l.rgb[0]),      float(l.rgb[1]),      float(l.rgb[2]),      float(int(l.type)),
-                         float(l.position.x),  float(l.position.y),  float(l.position.z),  l.shadows ? 1.0f : 0.0f,
-                         float(l.direction.x), float(l.direction.y), float(l.direction.z), float(l.cos_outer),
-                         float(l.across.x),    float(l.across.y),    float(l.across.z),    float(l.period_tan),
+    const float v[20] = {float(l.rgb[0]),      float(l.rgb[1]),      float(l.rgb[2]),       float(int(l.type)),
+                         float(l.position.x),  float(l.position.y),  float(l.position.z),   l.shadows ? 1.0f : 0.0f,
+                         float(l.direction.x), float(l.direction.y), float(l.direction.z),  float(l.cos_outer),
+                         float(l.across.x),    float(l.across.y),    float(l.across.z),     float(l.period_tan),
                          float(l.duty),        float(l.cos_inner),   float(l.target_dist2), 0.0f};
     p.insert(p.end(), v, v + 20);
   }

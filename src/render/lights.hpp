@@ -23,7 +23,7 @@ struct ResolvedLight {
   Vec3 across;                  ///< stripe: image direction across the stripes
   double cos_outer = -1, cos_inner = -1;
   double period_tan = 1, duty = 0.5;
-  double target_dist2 = 1;      ///< squared distance light-target (mm^2)
+  double target_dist2 = 1;  ///< squared distance light-target (mm^2)
   bool shadows = true;
 };
 

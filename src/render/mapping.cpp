@@ -12,18 +12,25 @@ namespace lucent {
 
 const char* to_string(MappingMode m) {
   switch (m) {
-    case MappingMode::Auto: return "auto";
-    case MappingMode::UV: return "uv";
-    case MappingMode::Planar: return "planar";
-    case MappingMode::Triplanar: return "triplanar";
+    case MappingMode::Auto:
+      return "auto";
+    case MappingMode::UV:
+      return "uv";
+    case MappingMode::Planar:
+      return "planar";
+    case MappingMode::Triplanar:
+      return "triplanar";
   }
   return "?";
 }
 const char* to_string(WrapMode w) {
   switch (w) {
-    case WrapMode::Repeat: return "repeat";
-    case WrapMode::Mirror: return "mirror";
-    case WrapMode::Clamp: return "clamp";
+    case WrapMode::Repeat:
+      return "repeat";
+    case WrapMode::Mirror:
+      return "mirror";
+    case WrapMode::Clamp:
+      return "clamp";
   }
   return "?";
 }
@@ -169,8 +176,10 @@ void map_surface(Surface& s, const MappingOptions& o) {
   if (mode == MappingMode::Planar && !(std::fabs(o.axis.x) + std::fabs(o.axis.y) + std::fabs(o.axis.z) > 0))
     throw InputError("", "mapping.axis", "the projection axis is zero");
   s.report.mapping = mode;
-  if (mode == MappingMode::UV) map_uv(s, o);
-  else map_projection(s, o, mode == MappingMode::Triplanar);
+  if (mode == MappingMode::UV)
+    map_uv(s, o);
+  else
+    map_projection(s, o, mode == MappingMode::Triplanar);
 }
 
 }  // namespace lucent::render

@@ -61,7 +61,8 @@ double MaterialEval::profile(int c, int m, double dx, double dy) const {
   const double ex = dx / s, ey = dy / s;  // P'_x(d) = a / s^2 P_x(d / s)  (DESIGN §1.4)
   if (std::fabs(ex) > R_ + 0.5 || std::fabs(ey) > R_ + 0.5) return 0;
   // Beyond the last knot (R sqrt 2) the corner pixels' outer halves keep its value.
-  const double g = md.radial(c, m, std::min(std::sqrt(ex * ex + ey * ey), double(md.knots().radius(md.knot_count() - 1))));
+  const double g =
+      md.radial(c, m, std::min(std::sqrt(ex * ex + ey * ey), double(md.knots().radius(md.knot_count() - 1))));
   if (kind_ == MaterialKind::SubEdit || md.terms() == 0) return a / (s * s) * g;
   const Factors& fac = md.factors(c);
   const double qx = reflect(m % W_ + ex, W_), qy = reflect(double(m / W_) + ey, H_);

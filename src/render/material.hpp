@@ -51,13 +51,13 @@ class MaterialEval {
 /// Per-channel values are float4 (R, G, B, 0), so the kernel evaluates all channels at once.
 struct MaterialTables {
   MaterialKind kind = MaterialKind::Ours;
-  std::string defines;       ///< KIND, W, H, R, S, T, EDITED
-  std::vector<float> knots;  ///< S radii (pixels)
-  std::vector<float> iso;    ///< [m][S] float4: knot values (SubEdit: their square roots)
-  std::vector<float> F;      ///< [m][T] float4: f_m
-  std::vector<float> Ht;     ///< [m][T] float4: h_m (H transposed, a bilinear tap reads T contiguous float4)
-  std::vector<float> edits;  ///< [m][8]: albedo scale R G B, 1/range scale R G B, 0, 0 (EDITED only)
-  std::vector<float> window; ///< measured: [m][k] float4 R_d
+  std::string defines;        ///< KIND, W, H, R, S, T, EDITED
+  std::vector<float> knots;   ///< S radii (pixels)
+  std::vector<float> iso;     ///< [m][S] float4: knot values (SubEdit: their square roots)
+  std::vector<float> F;       ///< [m][T] float4: f_m
+  std::vector<float> Ht;      ///< [m][T] float4: h_m (H transposed, a bilinear tap reads T contiguous float4)
+  std::vector<float> edits;   ///< [m][8]: albedo scale R G B, 1/range scale R G B, 0, 0 (EDITED only)
+  std::vector<float> window;  ///< measured: [m][k] float4 R_d
   std::size_t bytes() const;
 };
 

@@ -16,9 +16,9 @@ namespace lucent::render {
 using Rgbd = std::array<double, 3>;
 
 struct Sources {
-  std::vector<Rgbd> vertex;  ///< A_j E_j per sorted vertex
-  std::vector<Rgbd> node;    ///< sum of A_j E_j over each node's vertices
-  std::vector<Vec3> pos;     ///< per node: irradiance-weighted position (or the area centroid)
+  std::vector<Rgbd> vertex;                ///< A_j E_j per sorted vertex
+  std::vector<Rgbd> node;                  ///< sum of A_j E_j over each node's vertices
+  std::vector<Vec3> pos;                   ///< per node: irradiance-weighted position (or the area centroid)
   std::vector<std::array<double, 6>> cov;  ///< per node: the same weights' covariance xx yy zz xy xz yz (mm^2)
 };
 

@@ -14,7 +14,9 @@ namespace {
 double lum(const Image& im, int x, int y) {
   return 0.2126 * im.at(x, y, 0) + 0.7152 * im.at(x, y, 1) + 0.0722 * im.at(x, y, 2);
 }
-bool covered(const Image& im, int x, int y) { return im.channels < 4 || im.at(x, y, 3) > 0.5f; }
+bool covered(const Image& im, int x, int y) {
+  return im.channels < 4 || im.at(x, y, 3) > 0.5f;
+}
 
 // Luminance at the given quantile over covered pixels (0 when none).
 double quantile_luminance(const Image& im, double q) {

@@ -14,8 +14,12 @@ using render::Vec3;
 
 namespace {
 constexpr double kDeg = 3.141592653589793 / 180;
-Vec3 v3(Vec3d v) { return {v.x, v.y, v.z}; }
-Vec3d vd(Vec3 v) { return {v.x, v.y, v.z}; }
+Vec3 v3(Vec3d v) {
+  return {v.x, v.y, v.z};
+}
+Vec3d vd(Vec3 v) {
+  return {v.x, v.y, v.z};
+}
 
 struct View {
   Vec3 eye, r, u, f;  // mm
@@ -72,8 +76,7 @@ CameraFrame Renderer::camera(const CameraOptions& o) const {
   return c;
 }
 
-Image Renderer::rasterize(const std::vector<Rgbf>& L, const CameraFrame& cam, int width, int height,
-                          int ssaa) const {
+Image Renderer::rasterize(const std::vector<Rgbf>& L, const CameraFrame& cam, int width, int height, int ssaa) const {
   const render::Surface& s = impl_->surface;
   if (L.size() != s.size()) throw InputError("", "radiance", "one value per vertex expected");
   if (width < 1 || height < 1 || width > 16384 || height > 16384 || ssaa < 1 || ssaa > 8)

@@ -6,8 +6,8 @@
 
 namespace lucent {
 
-Renderer::Renderer(const Context& ctx, const Mesh& mesh, const MappingOptions& mapping, const MaterialGeometry& geometry,
-                   ProgressFn progress)
+Renderer::Renderer(const Context& ctx, const Mesh& mesh, const MappingOptions& mapping,
+                   const MaterialGeometry& geometry, ProgressFn progress)
     : impl_(std::make_unique<Impl>(ctx)) {
   if (progress) progress(0.0, "surface");
   impl_->surface = render::build_surface(mesh, mapping, geometry);
@@ -20,8 +20,12 @@ Renderer::~Renderer() = default;
 Renderer::Renderer(Renderer&&) noexcept = default;
 Renderer& Renderer::operator=(Renderer&&) noexcept = default;
 
-const SurfaceReport& Renderer::report() const { return impl_->surface.report; }
-const Mesh& Renderer::surface_mesh() const { return impl_->surface.mesh; }
+const SurfaceReport& Renderer::report() const {
+  return impl_->surface.report;
+}
+const Mesh& Renderer::surface_mesh() const {
+  return impl_->surface.mesh;
+}
 
 Vec3d Renderer::to_mm(Vec3d p) const {
   const render::Vec3 q = impl_->surface.to_mm(render::Vec3{p.x, p.y, p.z});

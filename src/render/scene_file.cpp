@@ -1,11 +1,10 @@
 // The JSON scene file of `lucent render` (docs/rendering.md, "Scene file"): mesh, materials,
 // mapping, lights, camera, image and integrator. Strict: unknown keys are errors (they are
 // usually typos), and every error names the file and the JSON path.
-#include <nlohmann/json.hpp>
-
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 #include <string>
@@ -29,7 +28,9 @@ class Obj {
     for (auto it = j_.begin(); it != j_.end(); ++it)
       if (!known_.count(it.key())) fail(at(it.key()), "unknown key (see docs/rendering.md, Scene file)");
   }
-  [[noreturn]] void fail(const std::string& where, const std::string& msg) const { throw InputError(file_, where, msg); }
+  [[noreturn]] void fail(const std::string& where, const std::string& msg) const {
+    throw InputError(file_, where, msg);
+  }
   std::string at(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
   const json* get(const std::string& key) {
     known_.insert(key);
@@ -214,7 +215,8 @@ RenderScene read_render_scene(const std::string& path) {
   if (const json* in = root.get("integrator")) {
     Obj o(*in, "integrator", path);
     const std::string m = o.text("method", "hierarchical");
-    if (m != "hierarchical" && m != "brute-force") o.fail(o.at("method"), "must be \"hierarchical\" or \"brute-force\"");
+    if (m != "hierarchical" && m != "brute-force")
+      o.fail(o.at("method"), "must be \"hierarchical\" or \"brute-force\"");
     s.integrator.method = m == "hierarchical" ? Integrator::Hierarchical : Integrator::BruteForce;
     s.integrator.epsilon = o.number("epsilon", s.integrator.epsilon, 0, 1e6);
     s.integrator.leaf_size = o.integer("leaf_size", s.integrator.leaf_size, 1, 64);

@@ -40,8 +40,7 @@ std::uint32_t add_midpoint(Mesh& m, std::uint32_t a, std::uint32_t b) {
     if (length(n) == 0) n = Vec3(m.normals[a]);
     m.normals.push_back(n.f());
   }
-  if (!m.uvs.empty())
-    m.uvs.push_back({0.5f * (m.uvs[a].u + m.uvs[b].u), 0.5f * (m.uvs[a].v + m.uvs[b].v)});
+  if (!m.uvs.empty()) m.uvs.push_back({0.5f * (m.uvs[a].u + m.uvs[b].u), 0.5f * (m.uvs[a].v + m.uvs[b].v)});
   return std::uint32_t(m.positions.size() - 1);
 }
 

@@ -12,12 +12,12 @@
 namespace lucent::render {
 
 struct Surface {
-  Mesh mesh;                   ///< millimetres, centred on the object's bounding-box centre
-  std::vector<Vec3> tangent;   ///< per vertex: surface direction of sample +x
-  std::vector<Vec3> bitangent; ///< per vertex: surface direction of sample +y
-  std::vector<int> material;   ///< per vertex: sample pixel y * W + x
-  std::vector<double> area;    ///< per vertex, mm^2
-  Vec3 centre_units;           ///< bounding-box centre in mesh units
+  Mesh mesh;                    ///< millimetres, centred on the object's bounding-box centre
+  std::vector<Vec3> tangent;    ///< per vertex: surface direction of sample +x
+  std::vector<Vec3> bitangent;  ///< per vertex: surface direction of sample +y
+  std::vector<int> material;    ///< per vertex: sample pixel y * W + x
+  std::vector<double> area;     ///< per vertex, mm^2
+  Vec3 centre_units;            ///< bounding-box centre in mesh units
   double mm_per_unit = 1;
   MaterialGeometry geometry;
   SurfaceReport report;

@@ -15,7 +15,9 @@
 
 namespace lucent::test {
 
-inline std::string shared_asset(const std::string& name) { return std::string(LUCENT_SHARED_DIR) + "/assets/" + name; }
+inline std::string shared_asset(const std::string& name) {
+  return std::string(LUCENT_SHARED_DIR) + "/assets/" + name;
+}
 
 inline std::string base64(const std::vector<unsigned char>& b) {
   static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -32,9 +34,13 @@ inline std::string base64(const std::vector<unsigned char>& b) {
 
 /// Builds a .gltf JSON with one buffer (a data URI) that the tests fill view by view.
 struct GltfBuilder {
-  nlohmann::json j = {{"asset", {{"version", "2.0"}}}, {"scene", 0}, {"scenes", {{{"nodes", {0}}}}},
-                      {"nodes", {{{"mesh", 0}}}}, {"meshes", {{{"primitives", nlohmann::json::array()}}}},
-                      {"accessors", nlohmann::json::array()}, {"bufferViews", nlohmann::json::array()}};
+  nlohmann::json j = {{"asset", {{"version", "2.0"}}},
+                      {"scene", 0},
+                      {"scenes", {{{"nodes", {0}}}}},
+                      {"nodes", {{{"mesh", 0}}}},
+                      {"meshes", {{{"primitives", nlohmann::json::array()}}}},
+                      {"accessors", nlohmann::json::array()},
+                      {"bufferViews", nlohmann::json::array()}};
   std::vector<unsigned char> bytes;
 
   template <class T>
@@ -47,7 +53,8 @@ struct GltfBuilder {
     return int(j["bufferViews"].size()) - 1;
   }
   int accessor(int view_index, int component, const std::string& type, std::size_t count) {
-    j["accessors"].push_back({{"bufferView", view_index}, {"componentType", component}, {"type", type}, {"count", count}});
+    j["accessors"].push_back(
+        {{"bufferView", view_index}, {"componentType", component}, {"type", type}, {"count", count}});
     return int(j["accessors"].size()) - 1;
   }
   int positions(const std::vector<float>& xyz) { return accessor(view(xyz), 5126, "VEC3", xyz.size() / 3); }

@@ -57,9 +57,9 @@ TEST_CASE("cli render: a mesh and a model give a picture with no other flags", "
 TEST_CASE("cli render: measured / SubEdit / ours side by side, with EXR and glTF", "[render][cli]") {
   Files f;
   const std::string png = f.dir.file("cmp.png"), exr = f.dir.file("cmp.exr"), glb = f.dir.file("lit.glb");
-  const auto r = run_cli("render procedural:knot --sample " + f.q(f.sample) + " --subedit " + f.q(f.sub) +
-                         " --model " + f.q(f.ours) + " -o " + f.q(png) + " --exr " + f.q(exr) + " --gltf " + f.q(glb) +
-                         kSmall + " --lighting stripe --json");
+  const auto r = run_cli("render procedural:knot --sample " + f.q(f.sample) + " --subedit " + f.q(f.sub) + " --model " +
+                         f.q(f.ours) + " -o " + f.q(png) + " --exr " + f.q(exr) + " --gltf " + f.q(glb) + kSmall +
+                         " --lighting stripe --json");
   INFO(r.err);
   REQUIRE(r.code == 0);
   const auto j = nlohmann::json::parse(r.out);
@@ -70,7 +70,8 @@ TEST_CASE("cli render: measured / SubEdit / ours side by side, with EXR and glTF
   // is not the entry's plus the offset, so the two differ where the material does: ours still
   // follows the data closer than SubEdit (radial).
   CHECK(j["materials"][2]["image_error_vs_measured"].get<double>() < 0.15);
-  CHECK(j["materials"][1]["image_error_vs_measured"].get<double>() > j["materials"][2]["image_error_vs_measured"].get<double>());
+  CHECK(j["materials"][1]["image_error_vs_measured"].get<double>() >
+        j["materials"][2]["image_error_vs_measured"].get<double>());
   const Image sheet = read_png(png);
   CHECK(sheet.width > 3 * 64);
   CHECK(sheet.height > 2 * 48);
@@ -84,14 +85,15 @@ TEST_CASE("cli render: measured / SubEdit / ours side by side, with EXR and glTF
 TEST_CASE("cli render: a scene file sets everything and names its errors", "[render][cli]") {
   Files f;
   const std::string scene = f.dir.file("scene.json"), out = f.dir.file("s.png");
-  nlohmann::json s = {{"mesh", "procedural:sphere"},
-                      {"materials", {{"ours", "ours.exr"}}},
-                      {"mapping", {{"mode", "triplanar"}, {"size_mm", 8}}},
-                      {"lights", {{{"type", "spot"}, {"position", {0, 2, 3}}, {"cone_deg", 20}},
-                                  {{"type", "ambient"}, {"intensity", 0.1}}}},
-                      {"camera", {{"azimuth_deg", 10}, {"elevation_deg", 30}}},
-                      {"image", {{"width", 40}, {"height", 30}}},
-                      {"integrator", {{"epsilon", 0.2}}}};
+  nlohmann::json s = {
+      {"mesh", "procedural:sphere"},
+      {"materials", {{"ours", "ours.exr"}}},
+      {"mapping", {{"mode", "triplanar"}, {"size_mm", 8}}},
+      {"lights",
+       {{{"type", "spot"}, {"position", {0, 2, 3}}, {"cone_deg", 20}}, {{"type", "ambient"}, {"intensity", 0.1}}}},
+      {"camera", {{"azimuth_deg", 10}, {"elevation_deg", 30}}},
+      {"image", {{"width", 40}, {"height", 30}}},
+      {"integrator", {{"epsilon", 0.2}}}};
   std::ofstream(scene) << s.dump(2);
   auto r = run_cli("render --scene " + f.q(scene) + " -o " + f.q(out) + " -q --detail 0.05 --json");
   INFO(r.err);

@@ -49,7 +49,9 @@ double normal_agreement(const Mesh& m) {
   return s / double(m.triangles.size());
 }
 
-std::vector<float> quad_positions() { return {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0}; }
+std::vector<float> quad_positions() {
+  return {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
+}
 }  // namespace
 
 TEST_CASE("mesh: the shared bunny loads indexed, with normals and no UVs", "[render][mesh]") {
@@ -117,9 +119,11 @@ TEST_CASE("mesh: node transforms, u8/u16/u32 indices, strips and sparse accessor
   TempDir d;
   GltfBuilder g;
   const int pos = g.positions(quad_positions());
-  g.primitive({{"attributes", {{"POSITION", pos}}}, {"indices", g.indices(std::vector<std::uint8_t>{0, 1, 2, 0, 2, 3})}});
+  g.primitive(
+      {{"attributes", {{"POSITION", pos}}}, {"indices", g.indices(std::vector<std::uint8_t>{0, 1, 2, 0, 2, 3})}});
   g.primitive({{"attributes", {{"POSITION", pos}}}, {"indices", g.indices(std::vector<std::uint16_t>{0, 1, 2})}});
-  g.primitive({{"attributes", {{"POSITION", pos}}}, {"indices", g.indices(std::vector<std::uint32_t>{0, 1, 2, 3})},
+  g.primitive({{"attributes", {{"POSITION", pos}}},
+               {"indices", g.indices(std::vector<std::uint32_t>{0, 1, 2, 3})},
                {"mode", 5}});  // a strip of two triangles
   g.j["nodes"] = {{{"children", {1}}, {"translation", {10, 0, 0}}}, {{"mesh", 0}, {"scale", {2, 2, 2}}}};
   GltfReadReport rep;
@@ -135,10 +139,10 @@ TEST_CASE("mesh: node transforms, u8/u16/u32 indices, strips and sparse accessor
   const int base = s.positions(quad_positions());
   const int sidx = s.view(std::vector<std::uint16_t>{2, 0});
   const int sval = s.view(std::vector<float>{5, 5, 0});
-  s.j["accessors"][base]["sparse"] = {{"count", 1},
-                                      {"indices", {{"bufferView", sidx}, {"componentType", 5123}}},
-                                      {"values", {{"bufferView", sval}}}};
-  s.primitive({{"attributes", {{"POSITION", base}}}, {"indices", s.indices(std::vector<std::uint16_t>{0, 1, 2, 0, 2, 3})}});
+  s.j["accessors"][base]["sparse"] = {
+      {"count", 1}, {"indices", {{"bufferView", sidx}, {"componentType", 5123}}}, {"values", {{"bufferView", sval}}}};
+  s.primitive(
+      {{"attributes", {{"POSITION", base}}}, {"indices", s.indices(std::vector<std::uint16_t>{0, 1, 2, 0, 2, 3})}});
   const Mesh ms = read_gltf(s.write(d.file("sparse.gltf")));
   CHECK(ms.bounds()[1].x == Approx(5));
 }

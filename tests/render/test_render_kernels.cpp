@@ -22,7 +22,8 @@ double worst_relative(const std::vector<Rgbf>& a, const std::vector<std::array<d
   for (const auto& v : b)
     for (double x : v) big = std::max(big, std::fabs(x));
   for (std::size_t i = 0; i < b.size(); ++i)
-    for (int c = 0; c < 3; ++c) worst = std::max(worst, std::fabs(a[i][c] - b[i][c]) / (std::fabs(b[i][c]) + 1e-3 * big));
+    for (int c = 0; c < 3; ++c)
+      worst = std::max(worst, std::fabs(a[i][c] - b[i][c]) / (std::fabs(b[i][c]) + 1e-3 * big));
   return worst;
 }
 
@@ -218,15 +219,29 @@ TEST_CASE("render kernels: the relighting cache reproduces a direct integration"
   const CameraFrame cam = r.camera({});
   RenderMaterial m;
   m.model = &ours;
-  const IntegratorOptions o = relight_options();  // area centroids, 3-point node rule
-  auto cache = r.relight_cache(m, o);
-  CHECK(cache->entries() > 0);
+  IntegratorOptions fine = relight_options();
+  fine.cut_epsilon = 0;  // entries exactly the walk's
+  auto exact = r.relight_cache(m, fine);
+  const IntegratorOptions o = relight_options();  // entries aggregated on the cut at 0.15
+  auto coarse = r.relight_cache(m, o);
+  CHECK(double(coarse->entries()) < 0.9 * double(exact->entries()));  // fewer entries on the cut
+  // Uniform irradiance: the aggregation is exact (up to the half-float weights, 2^-11 relative).
+  const std::vector<Rgbf> flat(r.surface_mesh().vertex_count(), Rgbf{1.0f, 0.5f, 0.25f});
+  const auto direct_flat = r.integrate(m, flat, fine, cam, 1.5).exitance;
+  CHECK(relative_rms(exact->exitance(flat), direct_flat) < 5e-4);
+  CHECK(relative_rms(coarse->exitance(flat), direct_flat) < 5e-4);
+  IntegratorOptions brute;
+  brute.method = Integrator::BruteForce;
   for (double az : {0.0, 120.0}) {
     std::vector<Light> L(1);
     L[0].direction = {std::cos(az * 0.0174533), 0.5, std::sin(az * 0.0174533)};
     const auto E = r.irradiance(L, cam, 1.5).irradiance;
-    const auto direct = r.integrate(m, E, o, cam, 1.5).exitance;
-    const auto cached = cache->exitance(E);
-    CHECK(relative_rms(cached, direct) < 5e-4);  // cached weights are half floats (2^-11 relative)
+    CHECK(relative_rms(exact->exitance(E), r.integrate(m, E, fine, cam, 1.5).exitance) < 5e-4);
+    // With light and shadow, irradiance varies inside a cut node: against brute force it stays
+    // within the hierarchy's own error.
+    const auto ref = r.integrate(m, E, brute, cam, 1.5).exitance;
+    const double e_coarse = relative_rms(coarse->exitance(E), ref), e_hier = relative_rms(exact->exitance(E), ref);
+    INFO("cut " << e_coarse << ", walk " << e_hier);
+    CHECK(e_coarse < 0.015);
   }
 }

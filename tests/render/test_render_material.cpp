@@ -31,7 +31,8 @@ TEST_CASE("render material: ours and SubEdit match Model::profile and Model::rd 
               REQUIRE(ev.profile(c, i, dx, dy) == Approx(m->profile(c, i, dx, dy)).epsilon(1e-9).margin(1e-12));
             }
             const auto r = ev.pair(i, dx, dy, o, -dx, -dy);
-            for (int c = 0; c < kChannels; ++c) REQUIRE(r[c] == Approx(m->rd(c, i, dx, dy)).epsilon(1e-9).margin(1e-12));
+            for (int c = 0; c < kChannels; ++c)
+              REQUIRE(r[c] == Approx(m->rd(c, i, dx, dy)).epsilon(1e-9).margin(1e-12));
           }
   }
 }
@@ -82,5 +83,5 @@ TEST_CASE("render material: the measured lookup returns the data and is symmetri
   CHECK(ev.measured(0, corner, -2, 0) == Approx(s.at(0, corner, s.window().index(2, 0))));
   CHECK(ev.measured(0, corner, -3, 1) == Approx(s.at(0, corner, s.window().index(3, 1))));
   CHECK(ev.measured(0, i, 3.4, 0) == Approx(s.at(0, i, s.window().index(3, 0))));  // the edge pixel holds
-  CHECK(ev.measured(0, i, 3.6, 0) == 0.0);  // outside the window
+  CHECK(ev.measured(0, i, 3.6, 0) == 0.0);                                         // outside the window
 }

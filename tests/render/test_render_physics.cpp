@@ -41,7 +41,9 @@ Mesh rotated(Mesh m, double deg) {
   return m;
 }
 
-double luminance(const Rgbf& v) { return 0.2126 * v[0] + 0.7152 * v[1] + 0.0722 * v[2]; }
+double luminance(const Rgbf& v) {
+  return 0.2126 * v[0] + 0.7152 * v[1] + 0.0722 * v[2];
+}
 
 }  // namespace
 
@@ -222,8 +224,7 @@ TEST_CASE("render physics: a blocker casts a shadow", "[render][physics]") {
   CHECK(r.irradiance({sun}, cam, 1.5).irradiance[under][0] > 0.9);
 }
 
-TEST_CASE("render physics: a stripe projector draws stripes of its period that scattering blurs",
-          "[render][physics]") {
+TEST_CASE("render physics: a stripe projector draws stripes of its period that scattering blurs", "[render][physics]") {
   const Model m = test::homogeneous_model(ModelKind::Ours, 16, 4, 0.25, 0.7, 1.5);
   Renderer r(test::context(), grid_patch(161, 0.1), planar_mm(), MaterialGeometry::of(m));  // 16 mm patch
   Light p;
@@ -250,7 +251,7 @@ TEST_CASE("render physics: a stripe projector draws stripes of its period that s
   CHECK(double(lit) / n == Approx(0.5).margin(0.06));
   CHECK(edges >= 7);  // 12 mm of 3 mm stripes: 8 edges
   CHECK(edges <= 9);
-  CHECK(mlo > 0);  // light scatters into the dark stripes
+  CHECK(mlo > 0);                          // light scatters into the dark stripes
   CHECK((mhi - mlo) / (mhi + mlo) > 0.3);  // and the stripes stay visible
 }
 

@@ -32,10 +32,21 @@ struct BenchRenderArgs {
   int frames = 20, brute_stride = 0;
   bool json = false, no_peak = false, quadrature = false;
   int leaf = 8;
-  double relight_epsilon = 0;
+  double relight_epsilon = -1, relight_walk_epsilon = 0;
+  bool relight_quadrature = false;
 };
 
-double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+double now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// CPU seconds this process has used (PoCL's worker threads included): on a shared, loaded machine
+// the ratio of two runs' CPU seconds is a steadier speedup than the ratio of their wall times.
+double cpu_now() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
 
 // A heterogeneous, anisotropic model (32 x 32, R = 8, pitch 0.25 mm, T = 8) for runs without a
 // model file: smooth radial profiles of varying range, positive F and H patterns.
@@ -68,7 +79,8 @@ double rms_on(const std::vector<Rgbf>& a, const std::vector<Rgbf>& ref, const st
   double num = 0, den = 0;
   for (std::size_t v = 0; v < a.size(); ++v) {
     if (!mask[v]) continue;
-    for (int c = 0; c < 3; ++c) num += double(a[v][c] - ref[v][c]) * (a[v][c] - ref[v][c]), den += double(ref[v][c]) * ref[v][c];
+    for (int c = 0; c < 3; ++c)
+      num += double(a[v][c] - ref[v][c]) * (a[v][c] - ref[v][c]), den += double(ref[v][c]) * ref[v][c];
   }
   return den > 0 ? std::sqrt(num / den) : 0.0;
 }
@@ -76,10 +88,11 @@ double rms_on(const std::vector<Rgbf>& a, const std::vector<Rgbf>& ref, const st
 struct Run {
   double seconds = 0, rms = 0;
   std::size_t evaluations = 0;
+  double cpu = 0;  ///< CPU seconds
 };
 
 struct SweepRow {
-  double size_mm = 0, support_vertices = 0, brute_s = 0, hier_s = 0, speedup = 0, rms = 0;
+  double size_mm = 0, support_vertices = 0, brute_s = 0, hier_s = 0, speedup = 0, rms = 0, cpu_speedup = 0;
   std::size_t vertices = 0;
   double evaluations_per_vertex = 0;
 };
@@ -91,19 +104,224 @@ std::pair<Run, Run> compare(Renderer& r, const RenderMaterial& m, const std::vec
   IntegratorOptions b;
   b.method = Integrator::BruteForce;
   b.query_stride = stride;
+  double c0 = cpu_now();
   const Pass2Result pb = r.integrate(m, E, b, cam, kDefaultIor);
+  const double cb = cpu_now() - c0;
   std::vector<char> mask(E.size());
   for (std::size_t v = 0; v < E.size(); ++v) mask[v] = pb.exitance[v][0] + pb.exitance[v][1] + pb.exitance[v][2] > 0;
   IntegratorOptions h;
   h.epsilon = eps;
   h.node_quadrature = quadrature;
   h.leaf_size = leaf;
+  c0 = cpu_now();
   const Pass2Result ph = r.integrate(m, E, h, cam, kDefaultIor);
-  Run rb{pb.seconds * stride, 0, pb.evaluations * std::size_t(stride)};
-  Run rh{ph.seconds, rms_on(ph.exitance, pb.exitance, mask), ph.evaluations};
+  const double chh = cpu_now() - c0;
+  Run rb{pb.seconds * stride, 0, pb.evaluations * std::size_t(stride), cb * stride};
+  Run rh{ph.seconds, rms_on(ph.exitance, pb.exitance, mask), ph.evaluations, chh};
   if (brute_out) *brute_out = pb.exitance;
   if (mask_out) *mask_out = mask;
   return {rb, rh};
+}
+
+// Everything one run measures.
+struct Result {
+  PeakResult peak;
+  SurfaceReport rep;
+  double surface_s = 0;
+  Pass1Result p1;
+  Pass2Result warm;
+  int stride = 1;
+  std::pair<Run, Run> base;
+  std::vector<Run> curve;
+  double relight_build_s = 0, median_frame = 0, relight_rms = 0, pass1_frame = 0, relight_eps = 0, frame_cpu = 0,
+         relight_walk_eps = 0;
+  std::size_t relight_entries = 0, relight_bytes = 0;
+  std::vector<SweepRow> sweep;
+};
+
+struct Setup {
+  const BenchRenderArgs& a;
+  const Context& ctx;
+  const Mesh& mesh;
+  const RenderMaterial& mat;
+  MaterialGeometry g;
+  std::vector<Light> lights = default_lights();
+  IntegratorOptions warm;
+};
+
+// Relighting: the cut cached; the key light turns around the object; one frame against brute force.
+void bench_relight(const Setup& st, Renderer& r, const CameraFrame& cam, Result& res) {
+  IntegratorOptions ro = relight_options();
+  if (st.a.relight_epsilon >= 0) ro.cut_epsilon = st.a.relight_epsilon;
+  if (st.a.relight_walk_epsilon > 0) ro.epsilon = st.a.relight_walk_epsilon;
+  ro.node_quadrature = st.a.relight_quadrature;
+  ro.leaf_size = st.a.leaf;
+  auto cache = r.relight_cache(st.mat, ro);
+  std::vector<double> frame_s, pass1_s, frame_cpu;
+  for (int f = 0; f < st.a.frames; ++f) {
+    std::vector<Light> L = st.lights;
+    const double ang = 6.283185307179586 * f / std::max(1, st.a.frames);
+    L[0].camera_relative = false;
+    L[0].direction = {std::cos(ang) * 0.8, 0.6, std::sin(ang) * 0.8};
+    const Pass1Result p = r.irradiance(L, cam, kDefaultIor);
+    double sec = 0;
+    const double c0 = cpu_now();
+    const auto M = cache->exitance(p.irradiance, &sec);
+    frame_cpu.push_back(cpu_now() - c0);
+    pass1_s.push_back(p.seconds);
+    frame_s.push_back(sec);
+    if (f != st.a.frames / 2) continue;
+    IntegratorOptions b;
+    b.method = Integrator::BruteForce;
+    b.query_stride = res.stride;
+    const Pass2Result pb = r.integrate(st.mat, p.irradiance, b, cam, kDefaultIor);
+    std::vector<char> mk(pb.exitance.size());
+    for (std::size_t v = 0; v < mk.size(); ++v) mk[v] = pb.exitance[v][0] + pb.exitance[v][1] + pb.exitance[v][2] > 0;
+    res.relight_rms = rms_on(M, pb.exitance, mk);
+  }
+  std::sort(frame_s.begin(), frame_s.end());
+  std::sort(frame_cpu.begin(), frame_cpu.end());
+  res.median_frame = frame_s.empty() ? 0 : frame_s[frame_s.size() / 2];
+  res.frame_cpu = frame_cpu.empty() ? 0 : frame_cpu[frame_cpu.size() / 2];
+  res.pass1_frame = pass1_s.empty() ? 0 : *std::min_element(pass1_s.begin(), pass1_s.end());
+  res.relight_build_s = cache->build_seconds();
+  res.relight_entries = cache->entries();
+  res.relight_bytes = cache->device_bytes();
+  res.relight_eps = ro.cut_epsilon;
+  res.relight_walk_eps = ro.epsilon;
+}
+
+// Speedup against the vertices inside the support: the object shrinks, the support stays.
+void bench_sweep(const Setup& st, double extent_mm, Result& res) {
+  const double eps = IntegratorOptions{}.epsilon;
+  for (double f : st.a.sweep) {
+    MappingOptions m2;
+    m2.fit_size_mm = extent_mm * f;
+    Renderer r2(st.ctx, st.mesh, m2, st.g);
+    const CameraFrame c2 = r2.camera({});
+    const auto E2 = r2.irradiance(st.lights, c2, kDefaultIor).irradiance;
+    r2.integrate(st.mat, E2, st.warm, c2, kDefaultIor);
+    const auto [rb, rh] = compare(r2, st.mat, E2, c2, eps, st.a.quadrature, st.a.leaf, res.stride, nullptr, nullptr);
+    const double n = double(r2.report().vertices);
+    res.sweep.push_back({m2.fit_size_mm, double(rb.evaluations) / n, rb.seconds, rh.seconds, rb.seconds / rh.seconds,
+                         rh.rms, rb.cpu / rh.cpu, r2.report().vertices, double(rh.evaluations) / n});
+  }
+}
+
+void write_plot(const BenchRenderArgs& a, const Result& res, OutputSet& outs) {
+  PlotSeries s;
+  s.name = "hierarchy, epsilon " + fmt::format("{:g} .. {:g}", a.epsilons.front(), a.epsilons.back());
+  for (const Run& c : res.curve) s.x.push_back(c.seconds), s.y.push_back(std::max(c.rms, 1e-6));
+  PlotSeries b;
+  b.name = "brute force (RMS 0, drawn at 1e-6)";
+  b.x = {res.base.first.seconds};
+  b.y = {1e-6};
+  b.color = {0.85f, 0.33f, 0.1f};
+  PlotOptions po;
+  const double n = double(res.rep.vertices);
+  po.title = fmt::format("pass 2: {} vertices, {:.0f} in the support", res.rep.vertices,
+                         double(res.base.first.evaluations) / n);
+  po.x_label = "seconds";
+  po.y_label = "relative RMS vs brute force";
+  po.log_x = po.log_y = true;
+  write_png(outs.stage(a.plot), plot({s, b}, po), PngOptions{8, false, 1.0});
+  outs.commit();
+}
+
+nlohmann::json to_json(const BenchRenderArgs& a, const Context& ctx, const MaterialGeometry& g, const Result& r) {
+  const double n = double(r.rep.vertices);
+  const double frame_bytes = double(r.relight_entries) * 12;
+  nlohmann::json j = {
+      {"benchmark", "render"},
+      {"device", ctx.device().device_name},
+      {"peak_fma_gflops", r.peak.fma_gflops},
+      {"peak_copy_gbps", r.peak.copy_gbps},
+      {"mesh", a.mesh},
+      {"model", a.model.empty() ? "synthetic 32x32 R 8 T 8" : a.model},
+      {"input_vertices", r.rep.input_vertices},
+      {"vertices", r.rep.vertices},
+      {"extent_mm", r.rep.extent_mm},
+      {"support_mm", std::sqrt(2.0) * (g.radius + 0.5) * g.pitch_mm},
+      {"support_vertices", double(r.base.first.evaluations) / n},
+      {"surface_seconds", r.surface_s},
+      {"octree_seconds", r.warm.octree_seconds},
+      {"octree_nodes", r.warm.octree_nodes},
+      {"octree_bytes", r.warm.octree_bytes},
+      {"pass1_seconds", r.p1.seconds},
+      {"brute_force_seconds", r.base.first.seconds},
+      {"brute_force_evaluations", r.base.first.evaluations},
+      {"brute_force_stride", r.stride},
+      {"default_epsilon", IntegratorOptions{}.epsilon},
+      {"node_quadrature", a.quadrature},
+      {"leaf_size", a.leaf},
+      {"relight_cut_epsilon", r.relight_eps},
+      {"relight_walk_epsilon", r.relight_walk_eps},
+      {"relight_cache_seconds", r.relight_build_s},
+      {"relight_entries", r.relight_entries},
+      {"relight_device_bytes", r.relight_bytes},
+      {"relight_bytes_per_frame", frame_bytes},
+      {"relight_frame_seconds", r.median_frame},
+      {"relight_fps", r.median_frame > 0 ? 1 / r.median_frame : 0.0},
+      {"relight_gbps", r.median_frame > 0 ? frame_bytes / r.median_frame * 1e-9 : 0.0},
+      {"relight_fraction_of_copy_peak",
+       r.median_frame > 0 && r.peak.copy_gbps > 0 ? frame_bytes / r.median_frame * 1e-9 / r.peak.copy_gbps : 0.0},
+      {"relight_rms_vs_brute_force", r.relight_rms},
+      {"relight_pass1_seconds", r.pass1_frame},
+      {"relight_frame_cpu_seconds", r.frame_cpu},
+      {"relight_fps_idle_estimate", r.frame_cpu > 0 ? double(ctx.device().compute_units) / r.frame_cpu : 0.0},
+      {"brute_force_cpu_seconds", r.base.first.cpu},
+      {"peak_rss_bytes", peak_rss_bytes()}};
+  for (std::size_t k = 0; k < r.curve.size(); ++k)
+    j["epsilon_curve"].push_back({{"epsilon", a.epsilons[k]},
+                                  {"seconds", r.curve[k].seconds},
+                                  {"rms", r.curve[k].rms},
+                                  {"evaluations", r.curve[k].evaluations},
+                                  {"cpu_seconds", r.curve[k].cpu},
+                                  {"speedup", r.base.first.seconds / r.curve[k].seconds},
+                                  {"cpu_speedup", r.base.first.cpu / r.curve[k].cpu}});
+  for (const SweepRow& s : r.sweep)
+    j["support_sweep"].push_back({{"size_mm", s.size_mm},
+                                  {"vertices", s.vertices},
+                                  {"support_vertices", s.support_vertices},
+                                  {"brute_force_seconds", s.brute_s},
+                                  {"hierarchy_seconds", s.hier_s},
+                                  {"speedup", s.speedup},
+                                  {"cpu_speedup", s.cpu_speedup},
+                                  {"rms", s.rms},
+                                  {"hierarchy_evaluations_per_vertex", s.evaluations_per_vertex}});
+  return j;
+}
+
+void print_table(const BenchRenderArgs& a, const Context& ctx, const Result& r) {
+  const double n = double(r.rep.vertices);
+  fmt::print("device: {} (fp32 FMA peak {:.0f} GFLOP/s, copy {:.1f} GB/s, measured in this run)\n",
+             ctx.device().device_name, r.peak.fma_gflops, r.peak.copy_gbps);
+  fmt::print("mesh {}: {} vertices ({} input), extent {:.1f} mm, {:.0f} vertices in the support\n", a.mesh,
+             r.rep.vertices, r.rep.input_vertices, r.rep.extent_mm, double(r.base.first.evaluations) / n);
+  fmt::print("surface {:.3f} s, octree {:.3f} s ({} nodes, {:.1f} MiB), pass 1 {:.3f} s\n", r.surface_s,
+             r.warm.octree_seconds, r.warm.octree_nodes, double(r.warm.octree_bytes) / 1048576.0, r.p1.seconds);
+  fmt::print("pass 2 brute force {:.3f} s ({} evaluations{})\n", r.base.first.seconds, r.base.first.evaluations,
+             r.stride > 1 ? fmt::format(", timed on every {}th vertex", r.stride) : std::string());
+  fmt::print("{:>10} {:>10} {:>10} {:>12} {:>14} {:>10}\n", "epsilon", "seconds", "speedup", "CPU speedup",
+             "evaluations", "RMS");
+  for (std::size_t k = 0; k < r.curve.size(); ++k)
+    fmt::print("{:>10g} {:>10.3f} {:>10.1f} {:>12.1f} {:>14} {:>10.5f}\n", a.epsilons[k], r.curve[k].seconds,
+               r.base.first.seconds / r.curve[k].seconds, r.base.first.cpu / r.curve[k].cpu, r.curve[k].evaluations,
+               r.curve[k].rms);
+  const double fps = r.median_frame > 0 ? 1 / r.median_frame : 0.0;
+  fmt::print(
+      "relighting (entries on the cut at {:g}): built in {:.3f} s, {} entries ({:.1f} MiB on the device); "
+      "frame {:.4f} s = {:.1f} frames/s ({:.1f} GB/s; {:.4f} CPU s), RMS {:.5f} vs brute force (pass 1 {:.3f} "
+      "s, not included)\n",
+      r.relight_eps, r.relight_build_s, r.relight_entries, double(r.relight_bytes) / 1048576.0, r.median_frame, fps,
+      double(r.relight_entries) * 12 * fps * 1e-9, r.frame_cpu, r.relight_rms, r.pass1_frame);
+  fmt::print("{:>10} {:>10} {:>12} {:>12} {:>12} {:>12} {:>10} {:>12} {:>10}\n", "size mm", "vertices", "in support",
+             "evals/vertex", "brute s", "hierarchy s", "speedup", "CPU speedup", "RMS");
+  for (const SweepRow& s : r.sweep)
+    fmt::print("{:>10.1f} {:>10} {:>12.0f} {:>12.0f} {:>12.2f} {:>12.3f} {:>10.1f} {:>12.1f} {:>10.5f}\n", s.size_mm,
+               s.vertices, s.support_vertices, s.evaluations_per_vertex, s.brute_s, s.hier_s, s.speedup, s.cpu_speedup,
+               s.rms);
+  fmt::print("peak memory {:.0f} MiB\n", double(peak_rss_bytes()) / 1048576.0);
 }
 
 void run_bench_render(const BenchRenderArgs& a) {
@@ -112,186 +330,54 @@ void run_bench_render(const BenchRenderArgs& a) {
   if (!a.model.empty()) outs.input(a.model, "--model");
   outs.check();
   const Context ctx = Context::from_env();
-  const PeakResult peak = a.no_peak ? PeakResult{} : measure_peak(ctx, 3, true);
+  Result res;
+  res.peak = a.no_peak ? PeakResult{} : measure_peak(ctx, 3, true);
   std::vector<std::string> warnings;
   const Mesh mesh = load_mesh(a.mesh, a.detail, &warnings);
   const Model model = a.model.empty() ? synthetic_model() : read_model(a.model);
   const RenderMaterial mat{nullptr, &model, "ours"};
-  const MaterialGeometry g = MaterialGeometry::of(model);
+  Setup st{a, ctx, mesh, mat, MaterialGeometry::of(model), default_lights(), IntegratorOptions{}};
+  st.warm.leaf_size = a.leaf;
+  st.warm.epsilon = 1e6;  // builds the octree and the kernel, evaluates little
   MappingOptions mo;
   mo.fit_size_mm = a.size_mm;
-  double t0 = now();
-  Renderer r(ctx, mesh, mo, g);
-  const double surface_s = now() - t0;
-  const SurfaceReport rep = r.report();
+  const double t0 = now();
+  Renderer r(ctx, mesh, mo, st.g);
+  res.surface_s = now() - t0;
+  res.rep = r.report();
   const CameraFrame cam = r.camera({});
-  const std::vector<Light> lights = default_lights();
-  r.irradiance(lights, cam, kDefaultIor);  // warm-up: kernel build
-  const Pass1Result p1 = r.irradiance(lights, cam, kDefaultIor);
-  IntegratorOptions warm;
-  warm.leaf_size = a.leaf;
-  warm.epsilon = 1e6;  // builds the octree and the kernel, evaluates little
-  const Pass2Result pw = r.integrate(mat, p1.irradiance, warm, cam, kDefaultIor);
-  const int N = int(rep.vertices);
-  const int stride = a.brute_stride > 0 ? a.brute_stride : std::max(1, N / 20000);
-
+  r.irradiance(st.lights, cam, kDefaultIor);  // warm-up: kernel build
+  res.p1 = r.irradiance(st.lights, cam, kDefaultIor);
+  res.warm = r.integrate(mat, res.p1.irradiance, st.warm, cam, kDefaultIor);
+  res.stride = a.brute_stride > 0 ? a.brute_stride : std::max(1, int(res.rep.vertices) / 20000);
   // The error-vs-time curve over epsilon, against one brute-force run.
   std::vector<Rgbf> brute;
   std::vector<char> mask;
-  const bool quad = a.quadrature;
-  const auto base = compare(r, mat, p1.irradiance, cam, a.epsilons[0], quad, a.leaf, stride, &brute, &mask);
-  std::vector<Run> curve;
+  res.base = compare(r, mat, res.p1.irradiance, cam, a.epsilons[0], a.quadrature, a.leaf, res.stride, &brute, &mask);
   for (double eps : a.epsilons) {
     IntegratorOptions h;
     h.epsilon = eps;
-    h.node_quadrature = quad;
+    h.node_quadrature = a.quadrature;
     h.leaf_size = a.leaf;
-    const Pass2Result ph = r.integrate(mat, p1.irradiance, h, cam, kDefaultIor);
-    curve.push_back({ph.seconds, rms_on(ph.exitance, brute, mask), ph.evaluations});
+    const double c0 = cpu_now();
+    const Pass2Result ph = r.integrate(mat, res.p1.irradiance, h, cam, kDefaultIor);
+    res.curve.push_back({ph.seconds, rms_on(ph.exitance, brute, mask), ph.evaluations, cpu_now() - c0});
   }
-  const double default_eps = IntegratorOptions{}.epsilon;
-
-  // Relighting: the cut of the default epsilon cached; the light turns around the object.
-  IntegratorOptions ro = relight_options();
-  if (a.relight_epsilon > 0) ro.epsilon = a.relight_epsilon;
-  ro.leaf_size = a.leaf;
-  auto cache = r.relight_cache(mat, ro);
-  std::vector<double> frame_s, pass1_s;
-  double relight_rms = 0;
-  for (int f = 0; f < a.frames; ++f) {
-    std::vector<Light> L = lights;
-    const double ang = 6.283185307179586 * f / std::max(1, a.frames);
-    L[0].direction = {std::cos(ang) * 0.8, 0.6, std::sin(ang) * 0.8};
-    const Pass1Result p = r.irradiance(L, cam, kDefaultIor);
-    double s = 0;
-    const auto M = cache->exitance(p.irradiance, &s);
-    pass1_s.push_back(p.seconds);
-    frame_s.push_back(s);
-    if (f == a.frames / 2) {  // one frame against brute force under its own light
-      IntegratorOptions b;
-      b.method = Integrator::BruteForce;
-      b.query_stride = stride;
-      const Pass2Result pb = r.integrate(mat, p.irradiance, b, cam, kDefaultIor);
-      std::vector<char> mk(pb.exitance.size());
-      for (std::size_t v = 0; v < mk.size(); ++v) mk[v] = pb.exitance[v][0] + pb.exitance[v][1] + pb.exitance[v][2] > 0;
-      relight_rms = rms_on(M, pb.exitance, mk);
-    }
-  }
-  std::vector<double> sorted = frame_s;
-  std::sort(sorted.begin(), sorted.end());
-  const double median_frame = sorted.empty() ? 0 : sorted[sorted.size() / 2];
-
-  // Speedup against the vertices inside the support: the object shrinks, the support stays.
-  std::vector<SweepRow> sweep;
-  const double fit0 = rep.extent_mm;
-  for (double f : a.sweep) {
-    MappingOptions m2 = mo;
-    m2.fit_size_mm = fit0 * f;
-    Renderer r2(ctx, mesh, m2, g);
-    const CameraFrame c2 = r2.camera({});
-    const auto E2 = r2.irradiance(lights, c2, kDefaultIor).irradiance;
-    r2.integrate(mat, E2, warm, c2, kDefaultIor);
-    const auto [rb, rh] = compare(r2, mat, E2, c2, default_eps, quad, a.leaf, stride, nullptr, nullptr);
-    sweep.push_back({m2.fit_size_mm, double(rb.evaluations) / double(r2.report().vertices), rb.seconds, rh.seconds,
-                     rb.seconds / rh.seconds, rh.rms, r2.report().vertices,
-                     double(rh.evaluations) / double(r2.report().vertices)});
-  }
-
-  if (!a.plot.empty()) {
-    PlotSeries s;
-    s.name = "hierarchy, epsilon " + fmt::format("{:g} .. {:g}", a.epsilons.front(), a.epsilons.back());
-    for (const Run& c : curve) s.x.push_back(c.seconds), s.y.push_back(std::max(c.rms, 1e-6));
-    PlotSeries b;
-    b.name = "brute force (RMS 0)";
-    b.x = {base.first.seconds};
-    b.y = {1e-6};
-    b.color = {0.85f, 0.33f, 0.1f};
-    PlotOptions po;
-    po.title = fmt::format("pass 2 on {} ({} vertices, {:.0f} in support)", a.mesh, N,
-                           double(base.first.evaluations) / N);
-    po.x_label = "seconds";
-    po.y_label = "relative RMS vs brute force";
-    po.log_x = po.log_y = true;
-    write_png(outs.stage(a.plot), plot({s, b}, po), PngOptions{8, false, 1.0});
-    outs.commit();
-  }
-
-  nlohmann::json j = {
-      {"benchmark", "render"},
-      {"device", ctx.device().device_name},
-      {"peak_fma_gflops", peak.fma_gflops},
-      {"peak_copy_gbps", peak.copy_gbps},
-      {"mesh", a.mesh},
-      {"model", a.model.empty() ? "synthetic 32x32 R 8 T 8" : a.model},
-      {"input_vertices", rep.input_vertices},
-      {"vertices", rep.vertices},
-      {"extent_mm", rep.extent_mm},
-      {"support_mm", std::sqrt(2.0) * g.radius * g.pitch_mm},
-      {"support_vertices", double(base.first.evaluations) / N},
-      {"surface_seconds", surface_s},
-      {"octree_seconds", pw.octree_seconds},
-      {"octree_nodes", pw.octree_nodes},
-      {"octree_bytes", pw.octree_bytes},
-      {"pass1_seconds", p1.seconds},
-      {"brute_force_seconds", base.first.seconds},
-      {"brute_force_evaluations", base.first.evaluations},
-      {"brute_force_stride", stride},
-      {"relight_cache_seconds", cache->build_seconds()},
-      {"relight_entries", cache->entries()},
-      {"relight_epsilon", ro.epsilon},
-      {"relight_bytes_per_frame", cache->entries() * 12},
-      {"relight_device_bytes", cache->device_bytes()},
-      {"relight_frame_seconds", median_frame},
-      {"relight_fps", median_frame > 0 ? 1 / median_frame : 0.0},
-      {"relight_rms_vs_brute_force", relight_rms},
-      {"relight_pass1_seconds", pass1_s.empty() ? 0.0 : *std::min_element(pass1_s.begin(), pass1_s.end())},
-      {"default_epsilon", default_eps},
-      {"node_quadrature", quad},
-      {"leaf_size", a.leaf},
-      {"peak_rss_bytes", peak_rss_bytes()}};
-  for (std::size_t k = 0; k < curve.size(); ++k)
-    j["epsilon_curve"].push_back({{"epsilon", a.epsilons[k]}, {"seconds", curve[k].seconds}, {"rms", curve[k].rms},
-                                  {"evaluations", curve[k].evaluations},
-                                  {"speedup", base.first.seconds / curve[k].seconds}});
-  for (const SweepRow& s : sweep)
-    j["support_sweep"].push_back({{"size_mm", s.size_mm}, {"vertices", s.vertices},
-                                  {"support_vertices", s.support_vertices}, {"brute_force_seconds", s.brute_s},
-                                  {"hierarchy_seconds", s.hier_s}, {"speedup", s.speedup}, {"rms", s.rms},
-                                  {"hierarchy_evaluations_per_vertex", s.evaluations_per_vertex}});
-  if (a.json) {
-    std::puts(j.dump(2).c_str());
-    return;
-  }
-  fmt::print("device: {} (fp32 FMA peak {:.0f} GFLOP/s, copy {:.1f} GB/s)\n", ctx.device().device_name,
-             peak.fma_gflops, peak.copy_gbps);
-  fmt::print("mesh {}: {} vertices ({} input), extent {:.1f} mm, {:.0f} vertices in the support\n", a.mesh, N,
-             rep.input_vertices, rep.extent_mm, double(base.first.evaluations) / N);
-  fmt::print("surface {:.3f} s, octree {:.3f} s ({} nodes, {:.1f} MiB), pass 1 {:.3f} s\n", surface_s,
-             pw.octree_seconds, pw.octree_nodes, double(pw.octree_bytes) / 1048576.0, p1.seconds);
-  fmt::print("pass 2 brute force {:.3f} s ({} evaluations{})\n", base.first.seconds, base.first.evaluations,
-             stride > 1 ? fmt::format(", timed on every {}th vertex", stride) : std::string());
-  fmt::print("{:>10} {:>10} {:>10} {:>14} {:>10}\n", "epsilon", "seconds", "speedup", "evaluations", "RMS");
-  for (std::size_t k = 0; k < curve.size(); ++k)
-    fmt::print("{:>10g} {:>10.3f} {:>10.1f} {:>14} {:>10.5f}\n", a.epsilons[k], curve[k].seconds,
-               base.first.seconds / curve[k].seconds, curve[k].evaluations, curve[k].rms);
-  fmt::print("relighting at epsilon {:g} (3-point nodes): cut {:.3f} s, {} entries ({:.1f} MiB on the device); frame {:.4f} s = {:.1f} "
-             "frames/s, RMS {:.5f} vs brute force (pass 1 {:.3f} s per frame, not included)\n",
-             ro.epsilon, cache->build_seconds(), cache->entries(), double(cache->device_bytes()) / 1048576.0,
-             median_frame, median_frame > 0 ? 1 / median_frame : 0.0, relight_rms,
-             pass1_s.empty() ? 0.0 : *std::min_element(pass1_s.begin(), pass1_s.end()));
-  fmt::print("{:>10} {:>10} {:>12} {:>12} {:>12} {:>12} {:>10} {:>10}\n", "size mm", "vertices", "in support",
-             "evals/vertex", "brute s", "hierarchy s", "speedup", "RMS");
-  for (const SweepRow& s : sweep)
-    fmt::print("{:>10.1f} {:>10} {:>12.0f} {:>12.0f} {:>12.2f} {:>12.3f} {:>10.1f} {:>10.5f}\n", s.size_mm, s.vertices,
-               s.support_vertices, s.evaluations_per_vertex, s.brute_s, s.hier_s, s.speedup, s.rms);
-  fmt::print("peak memory {:.0f} MiB\n", double(peak_rss_bytes()) / 1048576.0);
+  bench_relight(st, r, cam, res);
+  bench_sweep(st, res.rep.extent_mm, res);
+  if (!a.plot.empty()) write_plot(a, res, outs);
+  if (a.json)
+    std::puts(to_json(a, ctx, st.g, res).dump(2).c_str());
+  else
+    print_table(a, ctx, res);
 }
 
 }  // namespace
 
 void add_bench_render(CLI::App& bench) {
   auto a = std::make_shared<BenchRenderArgs>();
-  auto* cmd = bench.add_subcommand("render", "Renderer speed: pass 2 over epsilon, relighting frames/s, speedup vs support");
+  auto* cmd =
+      bench.add_subcommand("render", "Renderer speed: pass 2 over epsilon, relighting frames/s, speedup vs support");
   cmd->add_option("--mesh", a->mesh, "Mesh (.glb/.gltf or procedural:<name>)")->capture_default_str();
   cmd->add_option("--model", a->model, "Model file (default: a synthetic 32x32, R = 8, T = 8 model)");
   cmd->add_option("--size-mm", a->size_mm, "Object size in mm (default: 10 window radii)")->check(CLI::PositiveNumber);
@@ -303,8 +389,12 @@ void add_bench_render(CLI::App& bench) {
       ->check(CLI::Range(1, 1000000));
   cmd->add_option("--plot", a->plot, "Write the error-vs-time curve as a PNG plot");
   cmd->add_flag("--no-peak", a->no_peak, "Skip the device peak measurement");
-  cmd->add_option("--relight-epsilon", a->relight_epsilon, "Epsilon of the relighting cut (default 0.2)")
+  cmd->add_option("--relight-epsilon", a->relight_epsilon,
+                  "cut_epsilon of the relighting cache (default 0.15; 0: none)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--relight-walk-epsilon", a->relight_walk_epsilon, "epsilon of the relighting walk (default 0.05)")
       ->check(CLI::PositiveNumber);
+  cmd->add_flag("--relight-quadrature", a->relight_quadrature, "3-point node rule in the relighting walk");
   cmd->add_option("--leaf", a->leaf, "Octree leaf size")->check(CLI::Range(1, 64))->capture_default_str();
   cmd->add_flag("--quadrature", a->quadrature, "Whole nodes by the 3-point rule over their spread");
   cmd->add_flag("--json", a->json, "Machine-readable output");

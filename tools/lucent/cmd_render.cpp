@@ -146,14 +146,16 @@ void add_render_command(CLI::App& app) {
       ->required();
   cmd->add_option("--exr", a->exr, "Also write the linear HDR rendering(s) as RGBA EXR");
   cmd->add_option("--gltf", a->gltf, "Also write the lit mesh with COLOR_0 (.glb, or .gltf)");
-  cmd->add_option("--lighting", a->lighting, "Lights when the scene gives none: key, stripe (Fig. 1c-d), back (Fig. 6c)")
+  cmd->add_option("--lighting", a->lighting,
+                  "Lights when the scene gives none: key, stripe (Fig. 1c-d), back (Fig. 6c)")
       ->check(CLI::IsMember({"key", "stripe", "back"}))
       ->capture_default_str();
   cmd->add_option("--width", a->width, "Image width (default 800)")->check(CLI::Range(8, 16384));
   cmd->add_option("--height", a->height, "Image height (default 600)")->check(CLI::Range(8, 16384));
   cmd->add_option("--ssaa", a->ssaa, "Samples per pixel per axis (default 2)")->check(CLI::Range(1, 8));
   cmd->add_option("--exposure", a->exposure, "Linear exposure (default: automatic)")->check(CLI::PositiveNumber);
-  cmd->add_option("--epsilon", a->epsilon, "Octree criterion area / dist^2 (default 0.25)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--epsilon", a->epsilon, "Octree criterion area / dist^2 (default 0.25)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--brute-force", a->brute, "Every vertex pair inside the support (the reference)");
   cmd->add_option("--size-mm", a->size_mm, "Largest extent of the object in mm (default: 10 window radii)")
       ->check(CLI::PositiveNumber);
@@ -165,7 +167,8 @@ void add_render_command(CLI::App& app) {
   cmd->add_option("--azimuth", a->azimuth, "Auto camera azimuth in degrees (default 30)");
   cmd->add_option("--elevation", a->elevation, "Auto camera elevation in degrees (default 20)")
       ->check(CLI::Range(-89.9, 89.9));
-  cmd->add_option("--detail", a->detail, "Tessellation of a procedural mesh (default 1)")->check(CLI::Range(0.01, 64.0));
+  cmd->add_option("--detail", a->detail, "Tessellation of a procedural mesh (default 1)")
+      ->check(CLI::Range(0.01, 64.0));
   cmd->add_flag("--json", a->json, "Machine-readable report on stdout");
   cmd->add_flag("-q,--quiet", a->quiet, "No progress on stderr");
   cmd->callback([a] { run_render(*a); });

@@ -13,7 +13,9 @@
 
 namespace lucent::cli {
 
-bool is_procedural(const std::string& mesh) { return mesh.rfind("procedural:", 0) == 0; }
+bool is_procedural(const std::string& mesh) {
+  return mesh.rfind("procedural:", 0) == 0;
+}
 
 Mesh load_mesh(const std::string& mesh, double detail, std::vector<std::string>* warnings) {
   if (is_procedural(mesh)) return procedural_mesh(mesh.substr(11), detail);
@@ -34,8 +36,9 @@ LoadedMaterials load_materials(const RenderScene& s) {
       L.geometry = g;
     } else if (g.width != L.geometry.width || g.height != L.geometry.height || g.radius != L.geometry.radius ||
                g.pitch_mm != L.geometry.pitch_mm) {
-      throw InputError(file, "", "its sample geometry (" + std::to_string(g.width) + "x" + std::to_string(g.height) +
-                                     ", R " + std::to_string(g.radius) + ") differs from " + L.files[0] + "'s");
+      throw InputError(file, "",
+                       "its sample geometry (" + std::to_string(g.width) + "x" + std::to_string(g.height) + ", R " +
+                           std::to_string(g.radius) + ") differs from " + L.files[0] + "'s");
     }
     L.list.push_back(m);
     L.files.push_back(file);
@@ -55,7 +58,8 @@ LoadedMaterials load_materials(const RenderScene& s) {
   }
   if (!s.model.empty()) {
     L.model = std::make_unique<Model>(read_model(s.model));
-    add(s.model, L.model->kind() == ModelKind::SubEdit ? "SubEdit" : (L.model->edits.identity() ? "ours" : "ours (edited)"),
+    add(s.model,
+        L.model->kind() == ModelKind::SubEdit ? "SubEdit" : (L.model->edits.identity() ? "ours" : "ours (edited)"),
         nullptr, L.model.get());
   }
   return L;
@@ -95,29 +99,28 @@ void print_render_report(bool json, const RenderScene& sc, const Renderer& r, co
                          double exposure, const std::vector<std::string>& warnings, const OutputNames& out) {
   const SurfaceReport& s = r.report();
   if (json) {
-    nlohmann::json j = {
-        {"mesh", sc.mesh},
-        {"input_vertices", s.input_vertices},
-        {"input_triangles", s.input_triangles},
-        {"vertices", s.vertices},
-        {"triangles", s.triangles},
-        {"refine_passes", s.refine_passes},
-        {"vertex_cap_hit", s.vertex_cap_hit},
-        {"mm_per_unit", s.mm_per_unit},
-        {"extent_mm", s.extent_mm},
-        {"max_edge_mm", s.max_edge_mm},
-        {"mean_edge_mm", s.mean_edge_mm},
-        {"area_mm2", s.area_mm2},
-        {"mapping", to_string(s.mapping)},
-        {"mm_per_uv", s.mm_per_uv},
-        {"epsilon", sc.integrator.method == Integrator::BruteForce ? 0.0 : sc.integrator.epsilon},
-        {"integrator", sc.integrator.method == Integrator::BruteForce ? "brute-force" : "hierarchical"},
-        {"pass1_seconds", p1.seconds},
-        {"shadow_rays", p1.shadow_rays},
-        {"exposure", exposure},
-        {"image", {{"width", sc.width}, {"height", sc.height}, {"ssaa", sc.ssaa}}},
-        {"outputs", {{"png", out.png}, {"exr", out.exr}, {"gltf", out.gltf}}},
-        {"warnings", warnings}};
+    nlohmann::json j = {{"mesh", sc.mesh},
+                        {"input_vertices", s.input_vertices},
+                        {"input_triangles", s.input_triangles},
+                        {"vertices", s.vertices},
+                        {"triangles", s.triangles},
+                        {"refine_passes", s.refine_passes},
+                        {"vertex_cap_hit", s.vertex_cap_hit},
+                        {"mm_per_unit", s.mm_per_unit},
+                        {"extent_mm", s.extent_mm},
+                        {"max_edge_mm", s.max_edge_mm},
+                        {"mean_edge_mm", s.mean_edge_mm},
+                        {"area_mm2", s.area_mm2},
+                        {"mapping", to_string(s.mapping)},
+                        {"mm_per_uv", s.mm_per_uv},
+                        {"epsilon", sc.integrator.method == Integrator::BruteForce ? 0.0 : sc.integrator.epsilon},
+                        {"integrator", sc.integrator.method == Integrator::BruteForce ? "brute-force" : "hierarchical"},
+                        {"pass1_seconds", p1.seconds},
+                        {"shadow_rays", p1.shadow_rays},
+                        {"exposure", exposure},
+                        {"image", {{"width", sc.width}, {"height", sc.height}, {"ssaa", sc.ssaa}}},
+                        {"outputs", {{"png", out.png}, {"exr", out.exr}, {"gltf", out.gltf}}},
+                        {"warnings", warnings}};
     for (std::size_t k = 0; k < p2.size(); ++k)
       j["materials"].push_back({{"label", mats.list[k].label},
                                 {"kind", mats.list[k].kind()},
@@ -132,15 +135,15 @@ void print_render_report(bool json, const RenderScene& sc, const Renderer& r, co
     std::puts(j.dump(2).c_str());
     return;
   }
-  fmt::print("mesh {}: {} vertices, {} triangles -> {} vertices, {} triangles after refinement ({} passes{})\n", sc.mesh,
-             s.input_vertices, s.input_triangles, s.vertices, s.triangles, s.refine_passes,
+  fmt::print("mesh {}: {} vertices, {} triangles -> {} vertices, {} triangles after refinement ({} passes{})\n",
+             sc.mesh, s.input_vertices, s.input_triangles, s.vertices, s.triangles, s.refine_passes,
              s.vertex_cap_hit ? ", vertex cap hit" : "");
   fmt::print("scale {:.4g} mm per unit (extent {:.1f} mm), edges <= {:.3f} mm (mean {:.3f}), mapping {}", s.mm_per_unit,
              s.extent_mm, s.max_edge_mm, s.mean_edge_mm, to_string(s.mapping));
   if (s.mapping == MappingMode::UV) fmt::print(" at {:.3g} mm per UV unit", s.mm_per_uv);
   fmt::print("\npass 1: {:.3f} s ({} shadow rays)\n", p1.seconds, p1.shadow_rays);
-  fmt::print("{:<16} {:>10} {:>10} {:>12} {:>14} {:>12}\n", "material", "pass 2 s", "octree s", "nodes",
-             "evaluations", "vs measured");
+  fmt::print("{:<16} {:>10} {:>10} {:>12} {:>14} {:>12}\n", "material", "pass 2 s", "octree s", "nodes", "evaluations",
+             "vs measured");
   for (std::size_t k = 0; k < p2.size(); ++k)
     fmt::print("{:<16} {:>10.3f} {:>10.3f} {:>12} {:>14} {:>12}\n", mats.list[k].label, p2[k].seconds,
                p2[k].octree_seconds, p2[k].octree_nodes, p2[k].evaluations,

@@ -22,7 +22,7 @@ struct LoadedMaterials {
   std::vector<RenderMaterial> list;  ///< measured, SubEdit, ours (those given), in that order
   MaterialGeometry geometry;
   bool has_measured = false;
-  std::vector<std::string> files;    ///< per entry of list
+  std::vector<std::string> files;  ///< per entry of list
 };
 /// Reads the scene's materials; all must share one sample geometry (InputError naming the file).
 LoadedMaterials load_materials(const RenderScene& scene);
