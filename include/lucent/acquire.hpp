@@ -1,7 +1,8 @@
-// Synthetic acquisition (DESIGN §1.6, docs/acquisition.md): a Monte Carlo simulator of a pencil
-// beam entering a heterogeneous translucent slab at every pixel centre, tallying where the light
-// leaves the top surface into a Sample (the measured diffuse BSSRDF R_d), plus the procedural
-// materials (homogeneous, chessboard, stone, jade, marble) it is usually run on.
+// Synthetic acquisition (DESIGN §1.6, docs/acquisition.md): a pencil beam entering a heterogeneous
+// translucent slab at every pixel centre, and where the light leaves the top surface, as a Sample
+// (the measured diffuse BSSRDF R_d). Two methods on the same slabs: a Monte Carlo simulator (the
+// transport reference) and a deterministic heterogeneous-diffusion solver (noise-free data).
+// Also the procedural materials (homogeneous, chessboard, stone, jade, marble).
 #pragma once
 #include <array>
 #include <cstdint>
@@ -54,6 +55,19 @@ enum class Bottom {
 constexpr double kDefaultPitchMm = 0.25;
 constexpr double kDefaultThicknessMm = 3.0;
 
+/// How the response is computed.
+enum class AcquireMethod {
+  MonteCarlo,  ///< photon transport (delta tracking); noisy, exact in the limit
+  Diffusion,   ///< heterogeneous diffusion equation per entry point; deterministic, noise-free
+};
+
+/// Source model of the diffusion method for the pencil beam (docs/acquisition.md says why Line
+/// is the default).
+enum class DiffusionSource {
+  Line,   ///< first-scatter line source sigma_s'(z) exp(-tau'(z)) along the beam (extended source)
+  Point,  ///< Jensen et al. 2001: all scattered power at one reduced mean free path (tau' = 1)
+};
+
 struct AcquireOptions {
   /// "homogeneous", "chessboard", "stone", "jade" or "marble" (material_names()); ignored when
   /// `volume` is set.
@@ -81,7 +95,19 @@ struct AcquireOptions {
   std::shared_ptr<const Volume> volume;
   /// Entry points per kernel launch (progress granularity, bounded tally memory); 0 = automatic.
   int batch_points = 0;
+
+  AcquireMethod method = AcquireMethod::MonteCarlo;
+  /// Diffusion only (photons and seed are then unused):
+  DiffusionSource source = DiffusionSource::Line;
+  double tolerance = 1e-5;  ///< relative residual ||b - A phi||_2 / ||b||_2 per solve, 1e-9 .. 1e-2
+  int margin = -1;          ///< cells beyond the windows on every side of a local domain; -1 = automatic
+  int max_iterations = 500;  ///< CG iteration cap per solve, 1 .. 1e5 (one that reaches it is reported)
 };
+
+/// Short name of a method ("monte-carlo", "diffusion"), as in the atlas header lucent.method;
+/// method_from_string() throws InputError for anything else.
+std::string method_name(AcquireMethod m);
+AcquireMethod method_from_string(const std::string& name);
 
 /// Counters of one acquisition that are not part of the Sample (benchmarks, tests).
 struct AcquireStats {
@@ -93,6 +119,9 @@ struct AcquireStats {
   /// the top elsewhere (outside the window or the sample), left through the bottom, absorbed
   /// (lost photons included). The four add up to 1 per channel.
   Rgb in_window{}, out_window{}, transmission{}, absorption{};
+  /// Diffusion only: per channel, what left the local domain through its sides (beyond the
+  /// window by the margin); counted in out_window too.
+  Rgb lateral{};
   /// Per channel and entry point [c][i], the fraction of its photons that left through the top
   /// outside its window or outside the sample (what the window misses of its total reflectance).
   std::vector<float> out_window_map;
@@ -100,6 +129,24 @@ struct AcquireStats {
   double seconds = 0;               ///< wall time of the transport (kernels and readback)
   int batches = 0;
   std::string device;
+
+  /// Diffusion only: one solve per block of entry points and channel.
+  struct Solver {
+    std::uint64_t solves = 0;           ///< right-hand sides solved (entry points x channels)
+    std::uint64_t domains = 0;          ///< local domains (blocks x channels)
+    std::uint64_t iterations_min = 0, iterations_max = 0;
+    double iterations_avg = 0;          ///< CG iterations per right-hand side
+    std::uint64_t unconverged = 0;      ///< right-hand sides that hit max_iterations
+    double worst_residual = 0;          ///< largest final relative residual
+    std::uint64_t cells = 0;            ///< cells of one local domain (the largest)
+    int lanes = 0;                      ///< right-hand sides per domain (SIMD lanes)
+    int margin = 0;                     ///< margin used, cells
+    double bytes_moved = 0;             ///< modelled device memory traffic of the CG kernels
+    double solver_seconds = 0;          ///< device time of the CG iterations (wall, incl. waits)
+    double setup_seconds = 0;           ///< host time building operators and sources
+    std::uint64_t device_bytes = 0;     ///< device buffers held by the solver
+    std::uint64_t launches = 0;         ///< kernel launches
+  } solver;
 };
 
 /// Names of the procedural materials, in the order docs list them.
@@ -120,7 +167,14 @@ Volume make_volume(const AcquireOptions& options);
 /// 8 GiB or a voxel grid above 2^28 voxels, a custom volume that is malformed.
 void validate(const AcquireOptions& options);
 
-/// Simulates the acquisition on ctx's device: for every pixel centre, `photons` photons per
+/// Computes the acquisition on ctx's device by options.method: the Monte Carlo below, or the
+/// diffusion solve of docs/acquisition.md ("Diffusion"): per channel and entry point
+/// -div(D grad phi) + sigma_a phi = Q on the voxel slab (D = 1 / (3 sigma_t'), finite volumes,
+/// harmonic face diffusion), Robin faces with A(eta) on top and per options.bottom, the beam as
+/// options.source; R_d(x_i, x_o) is the exitant flux through pixel x_o per unit power entering,
+/// divided by the pixel area (1/mm^2). Reproducible bit for bit on one device.
+///
+/// Monte Carlo: simulates the acquisition on ctx's device: for every pixel centre, `photons` photons per
 /// channel enter at normal incidence (the specular reflection at entry is not traced and not in
 /// R_d: R_d is per unit power transmitted into the slab). Delta tracking with per-channel
 /// majorants, Henyey-Greenstein scattering, Fresnel top face, bottom per options.bottom.

@@ -26,6 +26,7 @@ struct DeviceInfo {
   std::uint64_t local_mem_bytes = 0;
   std::size_t max_work_group_size = 0;
   bool fp64 = false;             ///< cl_khr_fp64 (or CL_DEVICE_DOUBLE_FP_CONFIG non-zero)
+  unsigned preferred_float_width = 1;  ///< CL_DEVICE_PREFERRED_VECTOR_WIDTH_FLOAT (8 on AVX2 PoCL)
 };
 
 /// Every device of every platform. Throws ClError only for a broken ICD loader; an

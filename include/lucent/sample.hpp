@@ -37,6 +37,10 @@ struct AcquisitionInfo {
   double transmission = 0;
   double absorption = 0;
   std::string device;            ///< device that made it
+  /// How it was made: "monte-carlo", "diffusion" (lucent acquire), or "" when unknown (imported
+  /// data, files written before lucent.method existed).
+  std::string method;
+  double tolerance = 0;          ///< diffusion: relative residual each solve reached (0 otherwise)
 };
 
 class Sample {

@@ -7,8 +7,10 @@
 #include <chrono>
 #include <cstdio>
 
+#include "acquire/diffusion.hpp"
 #include "acquire/slab.hpp"
 #include "cl/runtime.hpp"
+#include "lucent/error.hpp"
 
 namespace lucent {
 
@@ -84,7 +86,18 @@ struct DeviceTables {
 
 }  // namespace
 
+std::string method_name(AcquireMethod m) {
+  return m == AcquireMethod::Diffusion ? "diffusion" : "monte-carlo";
+}
+
+AcquireMethod method_from_string(const std::string& name) {
+  if (name == "monte-carlo" || name == "mc") return AcquireMethod::MonteCarlo;
+  if (name == "diffusion") return AcquireMethod::Diffusion;
+  throw InputError("", "method", "unknown method '" + name + "' (known: monte-carlo, diffusion)");
+}
+
 Sample acquire(Context& ctx, const AcquireOptions& options, const ProgressFn& progress, AcquireStats* stats) {
+  if (options.method == AcquireMethod::Diffusion) return diff::acquire_diffusion(ctx, options, progress, stats);
   const Slab slab = mc::prepare_slab(options);
   const Volume& vol = slab.volume;
   const AcquireOptions& o = slab.options;

@@ -153,6 +153,7 @@ Sample SampleBuilder::finish(const std::string& device, double seconds, int batc
   info.transmission = mean(trans);
   info.absorption = mean(abs);
   info.device = device;
+  info.method = method_name(AcquireMethod::MonteCarlo);
   if (stats) {
     const double eta = slab_.eta();
     stats->photons = static_cast<std::uint64_t>(per_channel) * kChannels;

@@ -80,6 +80,7 @@ DeviceInfo describe(cl_platform_id p, cl_device_id d, int pi, int di) {
   const std::string ext = device_str(d, CL_DEVICE_EXTENSIONS);
   info.fp64 = ext.find("cl_khr_fp64") != std::string::npos ||
               device_val<cl_device_fp_config>(d, 0x1032 /* CL_DEVICE_DOUBLE_FP_CONFIG */) != 0;
+  info.preferred_float_width = device_val<cl_uint>(d, CL_DEVICE_PREFERRED_VECTOR_WIDTH_FLOAT);
   return info;
 }
 

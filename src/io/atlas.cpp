@@ -55,6 +55,12 @@ Attributes atlas_attributes(const Sample& s) {
           {"lucent.device", in.device}};
 }
 
+/// The attributes of the acquisition method, present only when known.
+void add_method_attributes(const AcquisitionInfo& in, Attributes& a) {
+  if (!in.method.empty()) a.emplace("lucent.method", in.method);
+  if (in.tolerance > 0) a.emplace("lucent.tolerance", in.tolerance);
+}
+
 /// Image side in pixels, or an error when it does not fit an EXR (int) coordinate.
 int image_side(std::int64_t points, int R, const std::string& file, const char* what) {
   const std::int64_t n = points * (2 * static_cast<std::int64_t>(R) + 1);
@@ -111,6 +117,8 @@ AtlasHeader parse_header(const exr::Reader& r) {
   in.transmission = r.double_attr("lucent.transmission", 0.0);
   in.absorption = r.double_attr("lucent.absorption", 0.0);
   in.device = r.string_attr("lucent.device", "");
+  in.method = r.string_attr("lucent.method", "");
+  in.tolerance = r.double_attr("lucent.tolerance", 0.0);
   return h;
 }
 
@@ -136,7 +144,9 @@ void write_atlas(const std::string& path, const Sample& s, const AtlasWriteOptio
   const Window& win = s.window();
   const int W = s.width(), S = win.side();
   const int iw = image_side(W, win.R, path, "width"), ih = image_side(s.height(), win.R, path, "height");
-  exr::Writer out(path, iw, ih, kRGB, options.pixels, atlas_attributes(s));
+  Attributes attributes = atlas_attributes(s);
+  add_method_attributes(s.info, attributes);
+  exr::Writer out(path, iw, ih, kRGB, options.pixels, attributes);
   std::vector<std::vector<float>> strip(kChannels, std::vector<float>(static_cast<std::size_t>(iw) * S));
   const bool half = options.pixels == PixelType::Half;
   for (int y = 0; y < s.height(); ++y) {

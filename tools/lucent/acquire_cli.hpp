@@ -18,6 +18,12 @@ inline double ratio(std::uint64_t n, double d) {
 /// --material, --radius, --photons, --seed bound to `o`.
 void add_acquire_options(CLI::App& cmd, AcquireOptions& o);
 
+/// --method, --source, --tolerance, --margin (strings parsed by apply_method_options()).
+void add_method_options(CLI::App& cmd, std::string& method, std::string& source, AcquireOptions& o);
+/// Sets o.method and o.source; InputError for unknown names and for options of the other method.
+void apply_method_options(const std::string& method, const std::string& source, const CLI::App& cmd,
+                          AcquireOptions& o);
+
 /// "r,g,b" (or one number for all channels); InputError naming `option` otherwise.
 Rgb parse_rgb(const std::string& text, const char* option);
 

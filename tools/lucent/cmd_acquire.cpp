@@ -42,12 +42,59 @@ Rgb parse_rgb(const std::string& text, const char* option) {
   return v;
 }
 
+nlohmann::json solver_json(const AcquireStats& st) {
+  const AcquireStats::Solver& s = st.solver;
+  return {{"solves", s.solves},
+          {"domains", s.domains},
+          {"iterations", {{"min", s.iterations_min}, {"avg", s.iterations_avg}, {"max", s.iterations_max}}},
+          {"unconverged", s.unconverged},
+          {"worst_residual", s.worst_residual},
+          {"cells_per_domain", s.cells},
+          {"lanes", s.lanes},
+          {"margin_cells", s.margin},
+          {"launches", s.launches},
+          {"bytes_moved", s.bytes_moved},
+          {"solver_seconds", s.solver_seconds},
+          {"setup_seconds", s.setup_seconds},
+          {"device_bytes", s.device_bytes},
+          {"seconds_per_solve", s.solves ? st.seconds / static_cast<double>(s.solves) : 0.0},
+          {"gbps", s.solver_seconds > 0 ? s.bytes_moved / s.solver_seconds * 1e-9 : 0.0}};
+}
+
 nlohmann::json acquisition_json(const AcquireOptions& o, const Sample& s, const AcquireStats& st) {
   const AcquisitionInfo& i = s.info;
   auto rgb = [](const Rgb& v) { return nlohmann::json::array({v[0], v[1], v[2]}); };
   Rgb total{};
   for (int c = 0; c < 3; ++c) total[c] = st.in_window[c] + st.out_window[c];
+  if (o.method == AcquireMethod::Diffusion)
+    return {{"material", i.material},
+            {"method", i.method},
+            {"source", o.source == DiffusionSource::Point ? "point" : "line"},
+            {"tolerance", i.tolerance},
+            {"width", s.width()},
+            {"height", s.height()},
+            {"radius", s.radius()},
+            {"pitch_mm", s.pitch_mm()},
+            {"thickness_mm", i.thickness_mm},
+            {"eta", o.eta ? *o.eta : material_eta(o.material)},
+            {"reflectance_in_window", i.reflectance_in_window},
+            {"reflectance_out_window", i.reflectance_out_window},
+            {"reflectance_total", i.reflectance_in_window + i.reflectance_out_window},
+            {"transmission", i.transmission},
+            {"absorption", i.absorption},
+            {"per_channel",
+             {{"reflectance_in_window", rgb(st.in_window)},
+              {"reflectance_out_window", rgb(st.out_window)},
+              {"reflectance_total", rgb(total)},
+              {"transmission", rgb(st.transmission)},
+              {"absorption", rgb(st.absorption)},
+              {"lateral", rgb(st.lateral)}}},
+            {"specular_reflectance", st.specular_reflectance},
+            {"seconds", st.seconds},
+            {"solver", solver_json(st)},
+            {"device", i.device}};
   return {{"material", i.material},
+          {"method", i.method},
           {"width", s.width()},
           {"height", s.height()},
           {"radius", s.radius()},
@@ -82,7 +129,7 @@ namespace {
 
 struct AcquireArgs {
   AcquireOptions o;
-  std::string output, sigma_s, sigma_a, bottom = "matched";
+  std::string output, sigma_s, sigma_a, bottom = "matched", method = "monte-carlo", source = "line";
   double g = 0, eta = 0;
   bool half = false, json = false, quiet = false;
 };
@@ -100,6 +147,7 @@ void run_acquire(AcquireArgs a, const CLI::App& cmd) {
     o.bottom = Bottom::Fresnel;
   else if (a.bottom != "matched")
     throw InputError("", "--bottom", "must be 'matched' or 'fresnel', got '" + a.bottom + "'");
+  apply_method_options(a.method, a.source, cmd, o);
   // Cheap checks first, so that bad input fails before minutes of tracing.
   validate(o);
   const std::filesystem::path out(a.output);
@@ -109,9 +157,10 @@ void run_acquire(AcquireArgs a, const CLI::App& cmd) {
   Context ctx = Context::from_env();
   AcquireStats st;
   const int h = o.height ? o.height : o.width;
-  const double total = 3.0 * o.width * h * static_cast<double>(o.photons);
+  const bool diffusion = o.method == AcquireMethod::Diffusion;
+  const double total = diffusion ? 1.0 * o.width * h : 3.0 * o.width * h * static_cast<double>(o.photons);
   const Sample s = [&] {
-    ProgressBar bar("acquire", total, "photons", a.quiet);
+    ProgressBar bar("acquire", total, diffusion ? "points" : "photons", a.quiet);
     return acquire(ctx, o, bar.fn(), &st);
   }();
   AtlasWriteOptions w;
@@ -125,14 +174,27 @@ void run_acquire(AcquireArgs a, const CLI::App& cmd) {
     return;
   }
   const AcquisitionInfo& i = s.info;
-  fmt::print("{}: {}x{} points, R = {}, pitch {} mm, thickness {} mm, {} photons/point/channel\n", i.material,
-             s.width(), s.height(), s.radius(), s.pitch_mm(), i.thickness_mm, i.photons);
+  if (diffusion)
+    fmt::print("{}: {}x{} points, R = {}, pitch {} mm, thickness {} mm, diffusion ({} source, tolerance {:g})\n",
+               i.material, s.width(), s.height(), s.radius(), s.pitch_mm(), i.thickness_mm,
+               o.source == DiffusionSource::Point ? "point" : "line", i.tolerance);
+  else
+    fmt::print("{}: {}x{} points, R = {}, pitch {} mm, thickness {} mm, {} photons/point/channel\n", i.material,
+               s.width(), s.height(), s.radius(), s.pitch_mm(), i.thickness_mm, i.photons);
   fmt::print("reflectance  {:.4f} in window + {:.4f} outside = {:.4f}\n", i.reflectance_in_window,
              i.reflectance_out_window, i.reflectance_in_window + i.reflectance_out_window);
   fmt::print("transmission {:.4f}, absorption {:.4f} (of the light entering; specular {:.4f} not traced)\n",
              i.transmission, i.absorption, st.specular_reflectance);
-  fmt::print("{:.2f} s on {}: {:.3g} scattering events/s, {:.3g} photons/s\n", st.seconds, i.device,
-             ratio(st.scattering_events, st.seconds), ratio(st.photons, st.seconds));
+  if (diffusion) {
+    const AcquireStats::Solver& v = st.solver;
+    fmt::print("{:.2f} s on {}: {:.1f} ms per entry point and channel, CG iterations {}/{:.1f}/{} (min/avg/max){}\n",
+               st.seconds, i.device, v.solves ? 1e3 * st.seconds / static_cast<double>(v.solves) : 0.0,
+               v.iterations_min, v.iterations_avg, v.iterations_max,
+               v.unconverged ? fmt::format(", {} solves did not converge", v.unconverged) : "");
+  } else {
+    fmt::print("{:.2f} s on {}: {:.3g} scattering events/s, {:.3g} photons/s\n", st.seconds, i.device,
+               ratio(st.scattering_events, st.seconds), ratio(st.photons, st.seconds));
+  }
   fmt::print("wrote {}\n", a.output);
 }
 
@@ -147,10 +209,37 @@ void add_acquire_options(CLI::App& cmd, AcquireOptions& o) {
   cmd.add_option("--seed", o.seed, "Seed of the photon random streams")->capture_default_str();
 }
 
+void add_method_options(CLI::App& cmd, std::string& method, std::string& source, AcquireOptions& o) {
+  cmd.add_option("--method", method, "monte-carlo (photon transport) or diffusion (deterministic, noise-free)")
+      ->capture_default_str();
+  cmd.add_option("--source", source, "diffusion: beam source model, line (extended) or point (Jensen 2001)")
+      ->capture_default_str();
+  cmd.add_option("--tolerance", o.tolerance, "diffusion: relative residual of each solve, 1e-9 .. 1e-2")
+      ->capture_default_str();
+  cmd.add_option("--margin", o.margin, "diffusion: cells beyond the windows of a local domain (-1: automatic)")
+      ->capture_default_str();
+}
+
+void apply_method_options(const std::string& method, const std::string& source, const CLI::App& cmd,
+                          AcquireOptions& o) {
+  o.method = method_from_string(method);
+  if (source == "point")
+    o.source = DiffusionSource::Point;
+  else if (source != "line")
+    throw InputError("", "--source", "must be 'line' or 'point', got '" + source + "'");
+  if (o.method != AcquireMethod::Diffusion)
+    for (const char* opt : {"--source", "--tolerance", "--margin"})
+      if (cmd.count(opt)) throw InputError("", opt, "applies to --method diffusion only");
+  if (o.method == AcquireMethod::Diffusion)
+    for (const char* opt : {"--photons", "--seed"})
+      if (cmd.count(opt)) throw InputError("", opt, "applies to --method monte-carlo only");
+}
+
 void add_acquire_command(CLI::App& app) {
   auto a = std::make_shared<AcquireArgs>();
-  auto* cmd = app.add_subcommand("acquire", "Synthesize a measured sample with the Monte Carlo simulator");
+  auto* cmd = app.add_subcommand("acquire", "Synthesize a measured sample (Monte Carlo or diffusion)");
   add_acquire_options(*cmd, a->o);
+  add_method_options(*cmd, a->method, a->source, a->o);
   cmd->get_option("--material")->required();
   cmd->add_option("--size", a->o.width, "Sample width in pixels (points)")->required();
   cmd->add_option("--height", a->o.height, "Sample height in pixels (default: --size)");
