@@ -99,7 +99,7 @@ struct AcquireOptions {
   AcquireMethod method = AcquireMethod::MonteCarlo;
   /// Diffusion only (photons and seed are then unused):
   DiffusionSource source = DiffusionSource::Line;
-  double tolerance = 1e-5;  ///< relative residual ||b - A phi||_2 / ||b||_2 per solve, 1e-9 .. 1e-2
+  double tolerance = 1e-4;  ///< relative residual ||b - A phi||_2 / ||b||_2 per solve, 1e-9 .. 1e-2
   int margin = -1;          ///< cells beyond the windows on every side of a local domain; -1 = automatic
   int max_iterations = 500;  ///< CG iteration cap per solve, 1 .. 1e5 (one that reaches it is reported)
 };

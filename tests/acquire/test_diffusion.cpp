@@ -92,7 +92,7 @@ TEST_CASE("diffusion: energy is accounted for and R_d is non-negative", "[acquir
   // The discrete operator conserves power exactly: what the sources put in leaves through the
   // top (in and out of the window), the bottom, the domain's sides or is absorbed (plus what the
   // beam loses before it scatters), up to the residual. Per point and channel the five add up
-  // to 1 within 1e-3 at the default tolerance and 1e-4 at tolerance 1e-8 (measured 2e-5: the
+  // to 1 within 1e-3 at tolerance 1e-5 and 1e-4 at tolerance 1e-8 (measured 2e-5: the
   // float diagonal holds the small loss term diag - sum of faces to ~1e-7 / 1e-4 relative).
   for (double tol : {1e-5, 1e-8}) {
     AcquireOptions o = small("stone", 6, 5, 3);
