@@ -1,2 +1,5 @@
 # Benchmarks are `lucent bench ...` subcommands (tools/lucent/cmd_bench*.cpp); this folder holds
 # the scripts that run them and turn their JSON into tables and plots.
+add_executable(compare_profiles compare_profiles.cpp)
+target_link_libraries(compare_profiles PRIVATE lucent)
+target_compile_options(compare_profiles PRIVATE ${LUCENT_WARNINGS})

@@ -70,7 +70,8 @@ void run_info(const InfoArgs& a) {
                    {"window", 2 * ah.radius + 1},
                    {"pitch_mm", ah.pitch_mm},
                    {"pixels", ah.pixels == PixelType::Half ? "half" : "float"},
-                   {"valid_entries", valid_entries(ah.width, ah.height, ah.radius)}};
+                   {"valid_entries", valid_entries(ah.width, ah.height, ah.radius)},
+                   {"method", ah.info.method.empty() ? "unknown" : ah.info.method}};
     if (a.check) {
       read_atlas(a.file, &warnings);
       j["check"] = {{"ok", true}, {"warnings", warnings}};
@@ -91,6 +92,7 @@ void run_info(const InfoArgs& a) {
                s["width"].get<int>(), s["height"].get<int>(), s["radius"].get<int>(), s["window"].get<int>(),
                s["window"].get<int>(), s["pitch_mm"].get<double>(), s["pixels"].get<std::string>(),
                s["valid_entries"].get<std::size_t>());
+    fmt::print("method: {}\n", s["method"].get<std::string>());
   }
   std::string channels;
   for (const auto& c : h.channels) channels += fmt::format("{}{} ({})", channels.empty() ? "" : ", ", c.name, c.type);
