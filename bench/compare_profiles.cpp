@@ -29,8 +29,8 @@ int main(int argc, char** argv) {
       throw std::runtime_error("the two samples differ in size, radius or pitch");
     const lucent::Window w = a.window();
     const int rings = w.R + 1;  // ring n: n - 0.5 <= |d| < n + 0.5 pixels (corners beyond R dropped)
-    std::printf(json ? "{\"a\": \"%s\", \"b\": \"%s\", \"pitch_mm\": %g, \"channels\": [\n" : "a = %s, b = %s\n", argv[1],
-                argv[2], a.pitch_mm());
+    std::printf(json ? "{\"a\": \"%s\", \"b\": \"%s\", \"pitch_mm\": %g, \"channels\": [\n" : "a = %s, b = %s\n",
+                argv[1], argv[2], a.pitch_mm());
     for (int c = 0; c < lucent::kChannels; ++c) {
       std::vector<double> sa(rings, 0), sb(rings, 0);
       std::vector<double> n(rings, 0);

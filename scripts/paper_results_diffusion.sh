@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# Reproduces the noise-free Table-I analog of docs/results.md: the paper's three samples (stone
+# 108x108 T=16, chessboard 222x222 T=10, jade 260x260 T=20, R=17) acquired with
+# `lucent acquire --method diffusion`, ours at the paper's T against SubEdit at equal storage
+# (`lucent bench nmf`), and the term-count curve T = 1..32 on 40x40 samples with its plot.
+# Writes into ${1:-build/paper-diff} and records the commit in commit.txt. Heavy: the jade
+# acquisition alone is ~1 h of two free cores; run it on an otherwise idle machine, one at a time.
+# LUCENT_SAMPLES="stone" limits the Table-I rows (default: stone chessboard jade).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/build.sh
+lucent="$PWD/${LUCENT_BUILD_DIR:-build}/lucent"
+plot="$PWD/bench/plot_nmf.py"
+out=${1:-build/paper-diff}
+mkdir -p "$out"
+git rev-parse HEAD > "$out/commit.txt"
+git status --porcelain | grep -q . && echo "(with uncommitted changes)" >> "$out/commit.txt"
+cd "$out"
+
+row() {  # material size terms
+  local m=$1 n=$2 t=$3
+  [ -f "$m-diff.exr" ] || nice -n 10 "$lucent" acquire --method diffusion --material "$m" --size "$n" --radius 17 \
+    --quiet --json -o "$m-diff.exr" > "$m-diff.json"
+  nice -n 10 "$lucent" bench nmf --sample "$m-diff.exr" --terms "$t" --json -q > "$m-nmf.json"
+}
+for m in ${LUCENT_SAMPLES:-stone chessboard jade}; do
+  case $m in
+    stone) row stone 108 16 ;;
+    chessboard) row chessboard 222 10 ;;
+    jade) row jade 260 20 ;;
+  esac
+done
+
+# Term counts 1..32 at equal storage on smaller noise-free samples.
+for m in marble stone chessboard; do
+  [ -f "${m}40.exr" ] || nice -n 10 "$lucent" acquire --method diffusion --material "$m" --size 40 --radius 17 \
+    --quiet -o "${m}40.exr"
+  nice -n 10 "$lucent" bench nmf --sample "${m}40.exr" --terms 1,2,4,8,10,16,20,32 --json -q > "${m}40-nmf.json"
+done
+if python3 -c "import matplotlib" 2>/dev/null; then
+  python3 "$plot" marble40-nmf.json stone40-nmf.json chessboard40-nmf.json -o terms
+else
+  echo "python3-matplotlib is not installed: skipped the plots (apt-get install python3-matplotlib)" >&2
+fi
