@@ -4,6 +4,7 @@
 // transport reference) and a deterministic heterogeneous-diffusion solver (noise-free data).
 // Also the procedural materials (homogeneous, chessboard, stone, jade, marble).
 #pragma once
+#include "lucent/export.hpp"
 #include <array>
 #include <cstdint>
 #include <memory>
@@ -15,6 +16,7 @@
 #include "lucent/progress.hpp"
 #include "lucent/sample.hpp"
 
+LUCENT_API_BEGIN
 namespace lucent {
 
 using Rgb = std::array<double, 3>;
@@ -187,3 +189,4 @@ Sample acquire(Context& ctx, const AcquireOptions& options, const ProgressFn& pr
                AcquireStats* stats = nullptr);
 
 }  // namespace lucent
+LUCENT_API_END
