@@ -31,14 +31,19 @@ for m in ${LUCENT_SAMPLES:-stone chessboard jade}; do
   esac
 done
 
-# Term counts 1..32 at equal storage on smaller noise-free samples.
-for m in marble stone chessboard; do
-  [ -f "${m}40.exr" ] || nice -n 10 "$lucent" acquire --method diffusion --material "$m" --size 40 --radius 17 \
-    --quiet -o "${m}40.exr"
-  nice -n 10 "$lucent" bench nmf --sample "${m}40.exr" --terms 1,2,4,8,10,16,20,32 --json -q > "${m}40-nmf.json"
-done
-if python3 -c "import matplotlib" 2>/dev/null; then
-  python3 "$plot" marble40-nmf.json stone40-nmf.json chessboard40-nmf.json -o terms
+# Term counts 1..32 at equal storage on smaller noise-free samples: the demo's chessboard (32x32,
+# R = 8) and a 40x40 veined marble (R = 17).
+[ -f chessboard32.exr ] || nice -n 10 "$lucent" acquire --method diffusion --material chessboard --size 32 --radius 8 \
+  --quiet -o chessboard32.exr
+nice -n 10 "$lucent" bench nmf --sample chessboard32.exr --terms 1,2,4,8,10,16,20,32 --json -q > chessboard32-nmf.json
+[ -f marble40.exr ] || nice -n 10 "$lucent" acquire --method diffusion --material marble --size 40 --radius 17 \
+  --quiet -o marble40.exr
+nice -n 10 "$lucent" bench nmf --sample marble40.exr --terms 1,2,4,8,16,32 --json -q > marble40-nmf.json
+py=/usr/bin/python3
+[ -x "$py" ] || py=python3
+if "$py" -c "import matplotlib" 2>/dev/null; then
+  "$py" "$plot" chessboard32-nmf.json -o chessboard32   # docs/img/diffusion-chessboard32-terms.png
+  "$py" "$plot" marble40-nmf.json -o marble40
 else
-  echo "python3-matplotlib is not installed: skipped the plots (apt-get install python3-matplotlib)" >&2
+  echo "matplotlib is not installed: skipped the plots (apt-get install python3-matplotlib)" >&2
 fi
