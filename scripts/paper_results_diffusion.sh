@@ -39,6 +39,14 @@ nice -n 10 "$lucent" bench nmf --sample chessboard32.exr --terms 1,2,4,8,10,16,2
 [ -f marble40.exr ] || nice -n 10 "$lucent" acquire --method diffusion --material marble --size 40 --radius 17 \
   --quiet -o marble40.exr
 nice -n 10 "$lucent" bench nmf --sample marble40.exr --terms 1,2,4,8,16,32 --json -q > marble40-nmf.json
+# Ours against SubEdit at the paper's T on 24x24 samples (R = 11) of stone and jade, and on the
+# homogeneous slab (no anisotropy: the control).
+for m in stone:16 jade:20 homogeneous:8; do
+  name=${m%%:*} t=${m##*:}
+  [ -f "${name}24.exr" ] || nice -n 10 "$lucent" acquire --method diffusion --material "$name" --size 24 --radius 11 \
+    --quiet -o "${name}24.exr"
+  nice -n 10 "$lucent" bench nmf --sample "${name}24.exr" --terms "$t" --json -q > "${name}24-nmf.json"
+done
 py=/usr/bin/python3
 [ -x "$py" ] || py=python3
 if "$py" -c "import matplotlib" 2>/dev/null; then
