@@ -2,6 +2,7 @@
 // image holding every entry point's window) and the acquisition stack (manifest.json + one EXR
 // image of the whole sample per light position). Also a header-only peek at any lucent EXR file.
 #pragma once
+#include <cstdint>
 #include <map>
 #include <string>
 #include <variant>
@@ -16,6 +17,17 @@ namespace lucent {
 constexpr int kAtlasFormatVersion = 1;
 /// Version of the acquisition-stack manifest this build reads and writes.
 constexpr int kStackFormatVersion = 1;
+
+/// Default of read_limit(): 4 GiB.
+constexpr std::uint64_t kDefaultReadLimit = std::uint64_t(4) << 30;
+
+/// The most memory one reader call (read_atlas, import_stack, read_model) may allocate for the
+/// data a file claims to hold: $LUCENT_READ_LIMIT when set (bytes, or with a binary suffix:
+/// "16G", "512M", "1.5T"), else kDefaultReadLimit. A file claiming more is refused before anything
+/// is allocated, with an InputError naming the file, the claimed size and the limit. Readers also
+/// refuse a header whose claimed image cannot fit in the file's size on disk (a truncated or
+/// forged header), whatever the limit. Throws InputError naming LUCENT_READ_LIMIT when malformed.
+std::uint64_t read_limit();
 
 /// Pixel storage in a written EXR file. Half keeps ~3 significant digits (relative error
 /// <= 2^-11) and halves the file; values above 65504 cannot be stored as half.
@@ -48,12 +60,15 @@ void write_atlas(const std::string& path, const Sample& sample, const AtlasWrite
 
 struct ReadOptions {
   NegativePolicy negative = NegativePolicy::Clamp;
+  /// Memory limit in bytes for the sample the file claims; 0: read_limit().
+  std::uint64_t max_bytes = 0;
 };
 
 /// Reads a sample atlas written by write_atlas() or by another tool following docs/formats.md.
-/// Validates: a readable EXR file (truncated or corrupt -> error), `lucent.kind` == "sample",
-/// `lucent.format_version` == 1, the sizes and pitch, the image size against W, H and R (both
-/// named on mismatch), channels R, G, B present, no NaN/Inf in any valid entry (the first
+/// Validates: a readable regular EXR file (truncated or corrupt -> error), `lucent.kind` ==
+/// "sample", `lucent.format_version` == 1, the sizes and pitch (at most kMaxPoints points and
+/// radius kMaxRadius), the image size against W, H and R (both named on mismatch), a claimed size
+/// that the file can hold and the memory limit (options.max_bytes) allows, channels R, G, B present, no NaN/Inf in any valid entry (the first
 /// offending point, offset and channel is named). Negative values follow `options.negative`.
 /// Invalid entries (exit point outside the sample) are not data: they are read as 0, and a
 /// non-zero value there only adds a warning. Warnings (counted, one line each) are appended to
@@ -103,6 +118,9 @@ struct StackImportOptions {
   /// An entry point without a light image is an error by default (its window would be silently
   /// zero). When true, such windows stay 0 and one warning counts them.
   bool allow_missing_lights = false;
+  /// Memory limit in bytes for the sample the manifest claims; 0: read_limit(). The manifest file
+  /// itself may be at most 1/64 of it (64 MiB by default).
+  std::uint64_t max_bytes = 0;
 };
 
 /// Imports an acquisition stack: `manifest_json_path` names a manifest.json

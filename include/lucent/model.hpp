@@ -80,11 +80,17 @@ struct Factors {
   double fh(int i, int j) const;
 };
 
+/// Bounds of the range-scale map s_x (checked by Model::validate(), so by every read and write):
+/// beyond 64x the profile's whole core lies outside any window of a sample, below 1/64 it is
+/// narrower than a pixel, and the factor a / s^2 would turn float values into 1e59-sized errors.
+constexpr float kMinRangeScale = 1.0f / 64;
+constexpr float kMaxRangeScale = 64.0f;
+
 /// Non-destructive edits (DESIGN §1.4): P'_x(d) = a_x / s_x^2 P_x(d / s_x), per point and channel.
 /// Empty vectors mean "all 1" (an unedited model stores no maps).
 struct EditMaps {
   std::array<std::vector<float>, kChannels> albedo_scale;  ///< a_x, >= 0
-  std::array<std::vector<float>, kChannels> range_scale;   ///< s_x, > 0
+  std::array<std::vector<float>, kChannels> range_scale;   ///< s_x in [kMinRangeScale, kMaxRangeScale]
   bool identity() const;
   float albedo(int c, int i) const { return albedo_scale[c].empty() ? 1.0f : albedo_scale[c][i]; }
   float range(int c, int i) const { return range_scale[c].empty() ? 1.0f : range_scale[c][i]; }
@@ -166,7 +172,8 @@ class Model {
   /// Bytes the model file needs in float32: knots + F + H per channel + non-identity edit maps.
   std::size_t factored_bytes() const;
 
-  /// Throws InputError(file, where, ...) at the first NaN/Inf or negative value, or a size that
+  /// Throws InputError(file, where, ...) at the first NaN/Inf or negative value, a range scale
+  /// outside [kMinRangeScale, kMaxRangeScale], an "ours" model without terms, or a size that
   /// disagrees with the geometry. `file` only names the source in the message.
   void validate(const std::string& file = {}) const;
 

@@ -2,6 +2,8 @@
 // are the isotropic knots, the NMF feature (F) and coefficient (H) images and the edit maps, with
 // the geometry, knots, fit options and fit errors in header attributes.
 #pragma once
+#include <cstddef>
+#include <cstdint>
 #include <string>
 
 #include "lucent/model.hpp"
@@ -18,10 +20,17 @@ constexpr int kModelFormatVersion = 1;
 /// file when it cannot be written or the model holds NaN/Inf or negative values.
 void write_model(const std::string& path, const Model& model);
 
+/// Largest lucent.terms and number of knots a model file may declare.
+constexpr int kMaxModelTerms = 4096;
+constexpr std::size_t kMaxModelKnots = 4096;
+
 /// Reads a model file. Validates the kind ("model") and version, the model kind, sizes against
-/// the image and the attributes, the knots, every layer's presence, and refuses NaN/Inf or
-/// negative values (naming the layer and pixel). Every failure, also for a missing, truncated or
-/// corrupt file, is an InputError naming the file. The result equals what was written, bit for bit.
-Model read_model(const std::string& path);
+/// the image and the attributes (an "ours" model has 1..kMaxModelTerms terms), the knots, the
+/// memory the header claims against `max_bytes` (0: read_limit()) before allocating, every
+/// layer's presence, and refuses NaN/Inf or negative values and range scales outside
+/// [kMinRangeScale, kMaxRangeScale] (naming the layer and pixel). Every failure, also for a
+/// missing, truncated, corrupt or non-regular file, is an InputError naming the file (once). The
+/// result equals what was written, bit for bit.
+Model read_model(const std::string& path, std::uint64_t max_bytes = 0);
 
 }  // namespace lucent

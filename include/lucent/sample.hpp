@@ -10,6 +10,10 @@
 namespace lucent {
 
 constexpr int kChannels = 3;
+/// Largest number of points W * H of a sample or model (point indices are int).
+constexpr long long kMaxPoints = 2147483647;
+/// Largest window radius: (2R+1)^2 window entries must fit an int (k indices are int).
+constexpr int kMaxRadius = 23169;
 
 /// A square window of exit offsets |dx|,|dy| <= R around an entry point.
 struct Window {
@@ -42,7 +46,10 @@ struct AcquisitionInfo {
 class Sample {
  public:
   Sample() = default;
-  /// Zero-filled sample. Throws InputError for non-positive sizes or pitch.
+  /// Zero-filled sample. Throws InputError for non-positive sizes or pitch, more than kMaxPoints
+  /// points, a radius above kMaxRadius, or more floats than a std::vector can hold (all counted in
+  /// 64 bits). A size that passes but does not fit in memory throws std::bad_alloc: readers check
+  /// claimed sizes against their limit (read_limit()) before constructing.
   Sample(int width, int height, int radius, double pitch_mm);
 
   int width() const { return W_; }

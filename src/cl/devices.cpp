@@ -1,9 +1,14 @@
 // Platform/device discovery and selection by LUCENT_DEVICE-style selectors.
 #include <CL/cl.h>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -115,10 +120,53 @@ std::string lower(std::string s) {
 bool all_digits(const std::string& s) {
   return !s.empty() && std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c) != 0; });
 }
+/// A decimal index; false when it has more digits than any index can (std::stoi/stoul would
+/// throw a bare out_of_range): such a selector simply matches no device.
+bool parse_index(const std::string& s, int& out) {
+  if (!all_digits(s) || s.size() > 9) return false;
+  out = std::stoi(s);
+  return true;
+}
+/// PoCL creates its kernel cache folder when its platform starts, and when it cannot, the ICD
+/// loader reports no platform at all, which reads like a missing driver. Only called when no
+/// platform was found: names the folder PoCL would use, and why it cannot be written ("" if it can).
+std::string pocl_cache_problem() {
+  std::string dir, from;
+  if (const char* d = std::getenv("POCL_CACHE_DIR"); d && *d)
+    dir = d, from = "POCL_CACHE_DIR";
+  else if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x)
+    dir = std::string(x) + "/pocl", from = "XDG_CACHE_HOME";
+  else if (const char* h = std::getenv("HOME"); h && *h)
+    dir = std::string(h) + "/.cache/pocl", from = "HOME";
+  else
+    return {};
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);  // what PoCL itself would have done
+  std::string reason;
+  if (ec) {
+    reason = ec.message();
+  } else if (!std::filesystem::is_directory(dir, ec)) {
+    reason = "not a folder";
+  } else {
+    std::string probe = dir + "/.lucent-probe-XXXXXX";
+    const int fd = mkstemp(probe.data());
+    if (fd >= 0) {
+      close(fd);
+      unlink(probe.c_str());
+      return {};
+    }
+    reason = std::strerror(errno);
+  }
+  return "PoCL (the CPU OpenCL driver) needs a writable kernel cache folder, and " + dir + " (from " + from +
+         ") is not one: " + reason + "; set POCL_CACHE_DIR to a writable folder";
+}
 std::string device_list_text(const std::vector<DeviceInfo>& ds) {
-  if (ds.empty())
+  if (ds.empty()) {
+    const std::string pocl = pocl_cache_problem();
+    if (!pocl.empty()) return "no OpenCL platform was found: " + pocl;
     return "no OpenCL platform or device was found (is an ICD such as pocl-opencl-icd installed, "
            "and is /etc/OpenCL/vendors populated?)";
+  }
   std::string s = "available devices:";
   for (std::size_t n = 0; n < ds.size(); ++n)
     s += "\n  [" + std::to_string(n) + "] " + std::to_string(ds[n].platform_index) + ":" +
@@ -142,12 +190,13 @@ DeviceInfo select_device(const std::string& selector) {
       if (d.type == sel) return d;
   } else if (const auto colon = sel.find(':');
              colon != std::string::npos && all_digits(sel.substr(0, colon)) && all_digits(sel.substr(colon + 1))) {
-    const int p = std::stoi(sel.substr(0, colon)), d = std::stoi(sel.substr(colon + 1));
-    for (const auto& x : ds)
-      if (x.platform_index == p && x.device_index == d) return x;
+    int p = -1, d = -1;
+    if (parse_index(sel.substr(0, colon), p) && parse_index(sel.substr(colon + 1), d))
+      for (const auto& x : ds)
+        if (x.platform_index == p && x.device_index == d) return x;
   } else if (all_digits(sel)) {
-    const auto n = std::stoul(sel);
-    if (n < ds.size()) return ds[n];
+    int n = -1;
+    if (parse_index(sel, n) && static_cast<std::size_t>(n) < ds.size()) return ds[static_cast<std::size_t>(n)];
   } else {
     for (const auto& d : ds)
       if (lower(d.platform_name + " " + d.device_name).find(sel) != std::string::npos) return d;

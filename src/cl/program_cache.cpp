@@ -2,8 +2,11 @@
 // binary. Storing the whole key (not only its hash) makes a hash collision a plain miss.
 #include "cl/program_cache.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -28,6 +31,32 @@ bool get(const std::string& s, std::size_t& at, T& v) {
   at += sizeof v;
   return true;
 }
+enum class Entry { Missing, NotAFile, Read };
+
+/// Reads a cache entry without ever blocking (O_NONBLOCK, then fstat: only regular files are read)
+/// or throwing: an unreadable entry is a miss.
+Entry read_entry(const std::string& path, std::string& out) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) return errno == EISDIR ? Entry::NotAFile : Entry::Missing;
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    return Entry::NotAFile;
+  }
+  // No program binary is near 1 GiB: a larger entry is damage, read as empty (then discarded).
+  out.resize(st.st_size > (std::int64_t(1) << 30) ? 0 : static_cast<std::size_t>(st.st_size));
+  std::size_t done = 0;
+  while (done < out.size()) {
+    const ssize_t r = ::read(fd, out.data() + done, out.size() - done);
+    if (r < 0 && errno == EINTR) continue;
+    if (r <= 0) break;
+    done += static_cast<std::size_t>(r);
+  }
+  ::close(fd);
+  out.resize(done);  // a short read fails the length and checksum test below: discarded
+  return Entry::Read;
+}
+
 }  // namespace
 
 std::uint64_t fnv1a64(const void* data, std::size_t n, std::uint64_t h) {
@@ -54,9 +83,18 @@ std::optional<std::vector<unsigned char>> ProgramCache::load(const std::string& 
   if (discarded) *discarded = false;
   if (!enabled()) return std::nullopt;
   const std::string path = path_for(key);
-  std::ifstream f(path, std::ios::binary);
-  if (!f) return std::nullopt;
-  const std::string s((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  std::string s;
+  switch (read_entry(path, s)) {
+    case Entry::Missing: return std::nullopt;
+    case Entry::NotAFile: {
+      // A folder (or FIFO, ...) where an entry belongs is damage too: remove it when that is safe
+      // (an empty folder, a FIFO; never a folder with files in it), else it stays a plain miss.
+      std::error_code ec;
+      if (fs::remove(path, ec) && discarded) *discarded = true;
+      return std::nullopt;
+    }
+    case Entry::Read: break;
+  }
   std::size_t at = sizeof kMagic;
   std::uint32_t version = 0;
   std::uint64_t klen = 0, blen = 0, sum = 0;

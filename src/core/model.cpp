@@ -110,6 +110,18 @@ Model::Model(ModelKind kind, int width, int height, int radius, double pitch_mm,
   if (!(pitch_mm > 0) || !std::isfinite(pitch_mm)) throw InputError("", "", "model pitch must be positive");
   if (terms < 0) throw InputError("", "", "the number of NMF terms must be >= 0, got " + std::to_string(terms));
   if (knots_.size() < 2) throw InputError("", "knots", "a model needs at least 2 radial knots");
+  // Counted in 64 bits: W * H overflows int long before memory runs out.
+  const long long N = static_cast<long long>(width) * height;
+  if (N > kMaxPoints || radius > kMaxRadius)
+    throw InputError("", "",
+                     "model size " + std::to_string(width) + "x" + std::to_string(height) + " with window radius " +
+                         std::to_string(radius) + " is too large (at most " + std::to_string(kMaxPoints) +
+                         " points and radius " + std::to_string(kMaxRadius) + ")");
+  unsigned long long floats = 0;
+  if (__builtin_mul_overflow(static_cast<unsigned long long>(N) * kChannels,
+                             static_cast<unsigned long long>(knot_count()) + 2ull * static_cast<unsigned>(T_), &floats) ||
+      floats > iso_.max_size())
+    throw InputError("", "", "model holds more values than memory can address");
   iso_.assign(std::size_t(kChannels) * points() * knot_count(), 0.0f);
   if (T_ > 0)
     for (auto& f : factors_) f = Factors(T_, points());
@@ -194,6 +206,8 @@ void check_plane(const std::string& file, const std::string& what, const std::ve
 
 void Model::validate(const std::string& file) const {
   const std::size_t N = std::size_t(points());
+  if (kind_ == ModelKind::Ours && T_ < 1)
+    throw InputError(file, "attribute lucent.terms", "an \"ours\" model needs at least one NMF term, has 0");
   check_plane(file, "iso", iso_, std::size_t(kChannels) * N * knot_count(), false);
   static const char* kName[kChannels] = {"R", "G", "B"};
   for (int c = 0; c < kChannels; ++c) {
@@ -204,8 +218,16 @@ void Model::validate(const std::string& file) const {
     check_plane(file, std::string("H.") + kName[c], f.H, std::size_t(T_) * N, false);
     if (!edits.albedo_scale[c].empty())
       check_plane(file, std::string("edit.albedo.") + kName[c], edits.albedo_scale[c], N, false);
-    if (!edits.range_scale[c].empty())
-      check_plane(file, std::string("edit.range.") + kName[c], edits.range_scale[c], N, true);
+    if (!edits.range_scale[c].empty()) {
+      const std::string name = std::string("edit.range.") + kName[c];
+      check_plane(file, name, edits.range_scale[c], N, true);
+      for (int i = 0; i < points(); ++i) {
+        const float v = edits.range_scale[c][std::size_t(i)];
+        if (v < kMinRangeScale || v > kMaxRangeScale)
+          throw InputError(file, name + " pixel (" + std::to_string(i % W_) + ", " + std::to_string(i / W_) + ")",
+                           "range scale " + std::to_string(v) + " is outside [1/64, 64]");
+      }
+    }
   }
 }
 

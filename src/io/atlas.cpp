@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "io/exr_file.hpp"
+#include "io/limits.hpp"
 #include "lucent/error.hpp"
 #include "lucent/io.hpp"
 
@@ -86,8 +87,14 @@ AtlasHeader parse_header(const exr::Reader& r) {
   if (h.width <= 0 || h.height <= 0)
     throw InputError(f, "attribute lucent.width/height",
                      "sample size " + std::to_string(h.width) + "x" + std::to_string(h.height) + " is not positive");
-  if (h.radius < 0)
-    throw InputError(f, "attribute lucent.radius", "negative window radius " + std::to_string(h.radius));
+  if (h.radius < 0 || h.radius > kMaxRadius)
+    throw InputError(f, "attribute lucent.radius",
+                     "window radius " + std::to_string(h.radius) + " is outside 0.." + std::to_string(kMaxRadius));
+  if (static_cast<long long>(h.width) * h.height > kMaxPoints)
+    throw InputError(f, "attribute lucent.width/height",
+                     "sample size " + std::to_string(h.width) + "x" + std::to_string(h.height) + " is " +
+                         std::to_string(static_cast<long long>(h.width) * h.height) + " points, more than " +
+                         std::to_string(kMaxPoints));
   if (!(h.pitch_mm > 0) || !std::isfinite(h.pitch_mm))
     throw InputError(
         f, "attribute lucent.pitch_mm",
@@ -172,6 +179,15 @@ AtlasHeader read_atlas_header(const std::string& path) {
 Sample read_atlas(const std::string& path, std::vector<std::string>* warnings, const ReadOptions& options) {
   exr::Reader r(path);
   const AtlasHeader h = parse_header(r);
+  // The sample (3 W H (2R+1)^2 floats) and one tile-row strip per channel, counted in 64 bits.
+  const std::uint64_t side = 2 * std::uint64_t(h.radius) + 1;
+  const std::uint64_t floats = io::sat_add(
+      io::sat_mul(io::sat_mul(io::sat_mul(kChannels, std::uint64_t(h.width)), std::uint64_t(h.height)), side * side),
+      io::sat_mul(io::sat_mul(kChannels, std::uint64_t(h.image_width)), side));
+  io::check_memory_claim(path, "header",
+                         "a " + std::to_string(h.width) + "x" + std::to_string(h.height) + "-point atlas with radius " +
+                             std::to_string(h.radius),
+                         io::sat_mul(floats, sizeof(float)), io::effective_limit(options.max_bytes));
   Sample s(h.width, h.height, h.radius, h.pitch_mm);
   s.info = h.info;
   const Window& win = s.window();

@@ -13,11 +13,14 @@
 #include <ImfInputFile.h>
 #include <ImfIntAttribute.h>
 #include <ImfOutputFile.h>
+#include <IexBaseExc.h>
 #include <ImfStringAttribute.h>
+#include <ImfTileDescriptionAttribute.h>
 #include <fcntl.h>
 #include <half.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -28,6 +31,8 @@
 #include <set>
 #include <stdexcept>
 
+#include "io/input_file.hpp"
+#include "io/limits.hpp"
 #include "lucent/error.hpp"
 
 namespace lucent::exr {
@@ -79,6 +84,40 @@ class FdOStream : public Imf::OStream {
   int fd_;
   std::uint64_t pos_ = 0;
   int error_ = 0;
+};
+
+/// OpenEXR input over a regular file we opened ourselves (io::open_regular(), so a FIFO never
+/// blocks) whose size is known: a read past the end is an error at once, whatever the header says.
+class FdIStream : public Imf::IStream {
+ public:
+  FdIStream(const std::string& name, io::RegularFile file)
+      : Imf::IStream(name.c_str()), fd_(file.fd), size_(file.size) {}
+  ~FdIStream() override { ::close(fd_); }
+  FdIStream(const FdIStream&) = delete;
+  FdIStream& operator=(const FdIStream&) = delete;
+  bool read(char c[], int n) override {
+    if (n < 0 || pos_ > size_ || static_cast<std::uint64_t>(n) > size_ - pos_)
+      throw Iex::InputExc("Early end of file: " + std::to_string(n) + " bytes requested at offset " +
+                          std::to_string(pos_) + " of a " + std::to_string(size_) + "-byte file.");
+    std::size_t done = 0;
+    while (done < static_cast<std::size_t>(n)) {
+      const ssize_t r = ::pread(fd_, c + done, static_cast<std::size_t>(n) - done, static_cast<off_t>(pos_ + done));
+      if (r < 0 && errno == EINTR) continue;
+      if (r <= 0) throw Iex::InputExc(r < 0 ? "read failed: " + errno_text(errno) : "the file shrank while being read");
+      done += static_cast<std::size_t>(r);
+    }
+    pos_ += static_cast<std::uint64_t>(n);
+    return pos_ < size_;
+  }
+  std::uint64_t tellg() override { return pos_; }
+  void seekg(std::uint64_t pos) override { pos_ = pos; }
+  void clear() override {}
+  std::uint64_t size() const { return size_; }
+
+ private:
+  int fd_;
+  std::uint64_t size_;
+  std::uint64_t pos_ = 0;
 };
 
 /// Creates `<path>.tmp-XXXXXX` exclusively, with the permissions a plain file gets (umask).
@@ -314,25 +353,97 @@ void write_file_atomic(const std::string& path, const std::string& bytes) {
 // ---- Reader ----------------------------------------------------------------------------------
 
 struct Reader::Impl {
+  std::unique_ptr<FdIStream> stream;
   std::unique_ptr<Imf::InputFile> file;
   int x0 = 0, y0 = 0;  // data window origin
 };
 
+namespace {
+
+/// Largest ratio of raw to stored pixel bytes that a compression can reach: upper bounds (a
+/// legitimate file never exceeds them), used only to refuse headers whose claimed image cannot
+/// be in a file of this size. deflate (ZIP, ZIPS) stops at ~1032:1; PXR24 first drops floats to
+/// 24 bits; OpenEXR's RLE codes at most 128 bytes in 2; PIZ's Huffman run codes need >= 10 bits
+/// per 256 values (~410:1, bounded here by 4096); B44A stores a flat 4x4 half block in 3 bytes;
+/// DWA (lossy, RLE + deflate of DCT coefficients) and anything newer get a bound of 2^20.
+double max_compression_ratio(Imf::Compression c) {
+  switch (c) {
+    case Imf::NO_COMPRESSION: return 1;
+    case Imf::RLE_COMPRESSION: return 64;
+    case Imf::ZIPS_COMPRESSION:
+    case Imf::ZIP_COMPRESSION: return 1032;
+    case Imf::PXR24_COMPRESSION: return 1376;
+    case Imf::PIZ_COMPRESSION: return 4096;
+    case Imf::B44_COMPRESSION: return 2.3;
+    case Imf::B44A_COMPRESSION: return 11;
+    default: return 1048576;
+  }
+}
+
+/// Scanlines per chunk of a scanline file (OpenEXR's numLinesInBuffer for each compression).
+int lines_per_chunk(Imf::Compression c) {
+  switch (c) {
+    case Imf::ZIP_COMPRESSION:
+    case Imf::PXR24_COMPRESSION: return 16;
+    case Imf::PIZ_COMPRESSION:
+    case Imf::B44_COMPRESSION:
+    case Imf::B44A_COMPRESSION:
+    case Imf::DWAA_COMPRESSION: return 32;
+    case Imf::DWAB_COMPRESSION: return 256;
+    default: return 1;
+  }
+}
+
+/// A header may claim any image size, and readers allocate for what it claims: refuse a claim
+/// that the file cannot hold, before anything is allocated. The bound: the raw pixel bytes over
+/// the largest compression ratio, plus 16 bytes per scanline chunk (its line-offset-table entry
+/// and its chunk header).
+void check_claimed_size(const std::string& path, const Imf::Header& h, std::int64_t W, std::int64_t H,
+                        std::uint64_t file_bytes) {
+  std::uint64_t raw = 0;
+  int channels = 0;
+  for (auto it = h.channels().begin(); it != h.channels().end(); ++it, ++channels) {
+    const Imf::Channel& ch = it.channel();
+    const std::int64_t xs = std::max(1, ch.xSampling), ys = std::max(1, ch.ySampling);
+    const std::uint64_t bytes = ch.type == Imf::HALF ? 2 : 4;
+    raw = io::sat_add(raw, io::sat_mul(io::sat_mul(bytes, std::uint64_t((W + xs - 1) / xs)),
+                                       std::uint64_t((H + ys - 1) / ys)));
+  }
+  const double ratio = max_compression_ratio(h.compression());
+  double need = static_cast<double>(raw) / ratio;
+  if (!h.hasTileDescription()) need += 16.0 * static_cast<double>((H + lines_per_chunk(h.compression()) - 1) /
+                                                                   lines_per_chunk(h.compression()));
+  if (need <= static_cast<double>(file_bytes)) return;
+  throw InputError(path, "dataWindow",
+                   "the header claims a " + std::to_string(W) + "x" + std::to_string(H) + " image with " +
+                       std::to_string(channels) + " channel(s), " + io::bytes_text(raw) +
+                       " of pixels, but the file holds only " + std::to_string(file_bytes) + " bytes; " +
+                       compression_name(h.compression()) + " compression needs at least " +
+                       io::bytes_text(static_cast<std::uint64_t>(need)) +
+                       " for that: the file is truncated or its header is corrupt");
+}
+
+}  // namespace
+
 Reader::Reader(std::string path) : path_(std::move(path)), impl_(std::make_unique<Impl>()) {
-  std::error_code ec;
-  if (!fs::exists(path_, ec)) throw InputError(path_, "", "no such file");
-  if (fs::is_directory(path_, ec)) throw InputError(path_, "", "is a folder, not an EXR file");
+  // Opened by us (a FIFO or folder is refused without blocking), read through a stream that
+  // knows the file size.
+  impl_->stream = std::make_unique<FdIStream>(path_, io::open_regular(path_, "an OpenEXR file"));
   try {
-    impl_->file = std::make_unique<Imf::InputFile>(path_.c_str());
+    impl_->file = std::make_unique<Imf::InputFile>(*impl_->stream);
   } catch (const std::exception& e) {
     throw InputError(path_, "", std::string("not a readable OpenEXR file (") + e.what() + ")");
   }
   const Imf::Header& h = impl_->file->header();
   const Imath::Box2i dw = h.dataWindow();
+  const std::int64_t W = std::int64_t(dw.max.x) - dw.min.x + 1, H = std::int64_t(dw.max.y) - dw.min.y + 1;
+  if (W <= 0 || H <= 0 || W > std::numeric_limits<int>::max() || H > std::numeric_limits<int>::max())
+    throw InputError(path_, "dataWindow", "impossible image size " + std::to_string(W) + "x" + std::to_string(H));
+  check_claimed_size(path_, h, W, H, impl_->stream->size());
   impl_->x0 = dw.min.x;
   impl_->y0 = dw.min.y;
-  header_.width = dw.max.x - dw.min.x + 1;
-  header_.height = dw.max.y - dw.min.y + 1;
+  header_.width = static_cast<int>(W);
+  header_.height = static_cast<int>(H);
   header_.compression = compression_name(h.compression());
   for (auto it = h.channels().begin(); it != h.channels().end(); ++it)
     header_.channels.push_back({it.name(), type_name(it.channel().type)});
@@ -388,8 +499,10 @@ void Reader::read_rows(int y0, int rows, const std::vector<std::string>& names,
   Imf::FrameBuffer fb;
   for (std::size_t c = 0; c < names.size(); ++c) {
     planes[c].assign(n, 0.0f);
-    char* base = reinterpret_cast<char*>(planes[c].data()) - static_cast<std::ptrdiff_t>(impl_->x0) * 4 - fy0 * ystride;
-    fb.insert(names[c], Imf::Slice(Imf::FLOAT, base, sizeof(float), static_cast<std::size_t>(ystride)));
+    // Make() shifts the base to absolute pixel coordinates inside OpenEXR (a data window far
+    // from the origin would make that pointer arithmetic overflow here).
+    fb.insert(names[c], Imf::Slice::Make(Imf::FLOAT, planes[c].data(), Imath::V2i(impl_->x0, fy0), header_.width, rows,
+                                         sizeof(float), static_cast<std::size_t>(ystride)));
   }
   try {
     impl_->file->setFrameBuffer(fb);

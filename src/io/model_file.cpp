@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "io/exr_file.hpp"
+#include "io/limits.hpp"
 #include "lucent/error.hpp"
 #include "lucent/model_io.hpp"
 
@@ -142,7 +143,7 @@ std::vector<std::vector<float>> read_planes(const exr::Reader& r, const std::vec
 
 }  // namespace
 
-Model read_model(const std::string& path) {
+Model read_model(const std::string& path, std::uint64_t max_bytes) {
   const exr::Reader r(path);
   if (!r.has("lucent.kind"))
     throw InputError(path, "attribute lucent.kind", "not a lucent model file (no lucent.kind)");
@@ -161,15 +162,44 @@ Model read_model(const std::string& path) {
   try {
     mk = model_kind_from_string(r.string_attr("lucent.model_kind"));
   } catch (const InputError& e) {
+    if (!e.file().empty()) throw;  // already names the file (a missing or mistyped attribute)
     throw InputError(path, "attribute lucent.model_kind", e.what());
   }
-  if (T < 0 || T > 4096 || (mk == ModelKind::SubEdit && T != 0))
-    throw InputError(path, "attribute lucent.terms", "impossible number of terms " + std::to_string(T));
+  if (T < 0 || T > kMaxModelTerms || (mk == ModelKind::SubEdit && T != 0))
+    throw InputError(path, "attribute lucent.terms",
+                     "impossible number of terms " + std::to_string(T) + " for a \"" + to_string(mk) + "\" model");
+  if (mk == ModelKind::Ours && T == 0)
+    throw InputError(path, "attribute lucent.terms", "an \"ours\" model needs at least one NMF term, has 0");
+  if (R < 0 || R > kMaxRadius)
+    throw InputError(path, "attribute lucent.radius",
+                     "window radius " + std::to_string(R) + " is outside 0.." + std::to_string(kMaxRadius));
+  const double pitch = r.double_attr("lucent.pitch_mm");
+  std::vector<float> radii = r.floats_attr("lucent.knots");
+  if (radii.size() > kMaxModelKnots)
+    throw InputError(path, "attribute lucent.knots",
+                     std::to_string(radii.size()) + " knots, more than " + std::to_string(kMaxModelKnots));
+  // What the header claims, in 64 bits, before anything is allocated: the model's floats (knots,
+  // F, H, edit maps) and, while reading, one group of planes beside them.
+  const std::uint64_t points = io::sat_mul(std::uint64_t(W), std::uint64_t(H));
+  const std::uint64_t per_point = io::sat_mul(kChannels, radii.size() + 2 * std::uint64_t(T) + 2);
+  const std::uint64_t bytes = io::sat_mul(io::sat_mul(points, io::sat_add(per_point, radii.size())), sizeof(float));
+  io::check_memory_claim(path, "header",
+                         "a " + std::to_string(W) + "x" + std::to_string(H) + "-point model with " + std::to_string(T) +
+                             " terms and " + std::to_string(radii.size()) + " knots",
+                         bytes, io::effective_limit(max_bytes));
+  // Core errors name no file: say which file and attribute they are about (once).
+  RadialKnots knots = [&] {
+    try {
+      return RadialKnots(std::move(radii));
+    } catch (const InputError& e) {
+      throw InputError(path, "attribute lucent.knots", exr::bare_message(e));
+    }
+  }();
   Model m = [&] {
     try {
-      return Model(mk, W, H, R, r.double_attr("lucent.pitch_mm"), RadialKnots(r.floats_attr("lucent.knots")), T);
+      return Model(mk, W, H, R, pitch, std::move(knots), T);
     } catch (const InputError& e) {
-      throw InputError(path, e.where().empty() ? "header" : "attribute lucent." + e.where(), e.what());
+      throw InputError(path, "header", exr::bare_message(e));
     }
   }();
   const int N = m.points(), S = m.knot_count();

@@ -17,6 +17,8 @@
 #include <vector>
 
 #include "io/exr_file.hpp"
+#include "io/input_file.hpp"
+#include "io/limits.hpp"
 #include "lucent/error.hpp"
 #include "lucent/io.hpp"
 
@@ -80,13 +82,11 @@ class Fields {
   std::string file_;
 };
 
-json load_json(const std::string& path) {
-  std::error_code ec;
-  if (!fs::exists(path, ec)) throw InputError(path, "", "no such file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "", std::string("cannot open: ") + std::strerror(errno));
+json load_json(const std::string& path, std::uint64_t max_bytes) {
+  // A regular file of bounded size (a folder, a FIFO or a huge file is refused before parsing).
+  const std::string text = io::read_regular_file(path, "a manifest.json file", max_bytes);
   try {
-    return json::parse(in);
+    return json::parse(text);
   } catch (const json::parse_error& e) {
     throw InputError(path, "byte " + std::to_string(e.byte), std::string("not valid JSON (") + e.what() + ")");
   }
@@ -111,8 +111,8 @@ Light parse_light(const Fields& f, const json& v, std::size_t n, const Manifest&
   return l;
 }
 
-Manifest parse_manifest(const std::string& path, std::vector<std::string>* warnings) {
-  const json j = load_json(path);
+Manifest parse_manifest(const std::string& path, std::uint64_t limit, std::vector<std::string>* warnings) {
+  const json j = load_json(path, limit / 64);
   Fields f(path);
   Manifest m;
   m.path = path;
@@ -129,13 +129,31 @@ Manifest parse_manifest(const std::string& path, std::vector<std::string>* warni
   m.R = f.integer(f.member(j, "radius", ""), "radius");
   m.pitch = f.number(f.member(j, "pitch_mm", ""), "pitch_mm");
   if (m.W <= 0 || m.H <= 0) throw InputError(path, m.W <= 0 ? "width" : "height", "must be a positive integer");
-  if (m.R < 0) throw InputError(path, "radius", "must be a non-negative integer");
+  if (m.R < 0 || m.R > kMaxRadius)
+    throw InputError(path, "radius", "must be an integer in 0.." + std::to_string(kMaxRadius));
+  const std::uint64_t points = std::uint64_t(m.W) * std::uint64_t(m.H), side = 2 * std::uint64_t(m.R) + 1;
+  if (points > std::uint64_t(kMaxPoints))
+    throw InputError(path, "width",
+                     std::to_string(m.W) + "x" + std::to_string(m.H) + " is " + std::to_string(points) +
+                         " points, more than " + std::to_string(kMaxPoints));
+  // The sample, one light image (3 float planes) and the coverage map, before anything is read.
+  const std::uint64_t bytes = io::sat_add(
+      io::sat_mul(io::sat_mul(points, io::sat_mul(side, side)), kChannels * sizeof(float)),
+      io::sat_mul(points, kChannels * sizeof(float) + 1));
+  io::check_memory_claim(path, "width, height, radius",
+                         "a " + std::to_string(m.W) + "x" + std::to_string(m.H) + "-point sample with radius " +
+                             std::to_string(m.R),
+                         bytes, limit);
   if (!(m.pitch > 0) || !std::isfinite(m.pitch)) throw InputError(path, "pitch_mm", "must be a positive number of mm");
   if (j.contains("scale")) {
     m.scale = f.number(j["scale"], "scale");
     if (!(m.scale > 0) || !std::isfinite(m.scale)) throw InputError(path, "scale", "must be a positive finite number");
   }
-  if (j.contains("thickness_mm")) m.thickness = f.number(j["thickness_mm"], "thickness_mm");
+  if (j.contains("thickness_mm")) {
+    m.thickness = f.number(j["thickness_mm"], "thickness_mm");
+    if (!(m.thickness >= 0) || !std::isfinite(m.thickness))
+      throw InputError(path, "thickness_mm", "must be a non-negative number of mm");
+  }
   if (j.contains("material")) m.material = f.string(j["material"], "material");
   if (j.contains("device")) m.device = f.string(j["device"], "device");
   f.unknown_keys(j,
@@ -144,11 +162,11 @@ Manifest parse_manifest(const std::string& path, std::vector<std::string>* warni
                  "", warnings);
   const json& lights = f.member(j, "lights", "");
   if (!lights.is_array()) throw InputError(path, "lights", "must be an array of {\"file\", \"x\", \"y\"} objects");
-  std::map<int, std::string> at_point;         // point -> where
+  std::map<std::int64_t, std::string> at_point;  // point y * W + x (64 bits: no overflow) -> where
   std::map<std::string, std::string> by_file;  // resolved image -> where
   for (std::size_t n = 0; n < lights.size(); ++n) {
     Light l = parse_light(f, lights[n], n, m, warnings);
-    auto p = at_point.emplace(l.y * m.W + l.x, l.where);
+    auto p = at_point.emplace(std::int64_t(l.y) * m.W + l.x, l.where);
     if (!p.second)
       throw InputError(path, l.where,
                        "a second light at (" + std::to_string(l.x) + ", " + std::to_string(l.y) + "); " +
@@ -218,6 +236,30 @@ void import_light(const Manifest& m, const Light& l, const StackImportOptions& o
   }
 }
 
+/// A window albedo (sum of R_d p^2 over the window) above 1 returns more light than entered: most
+/// often a wrong manifest "scale". Measurement noise stays well below the 10 % allowed here.
+void warn_albedo(const Manifest& m, const Sample& s, std::vector<std::string>& warnings) {
+  constexpr double kMaxPlausibleAlbedo = 1.1;
+  std::size_t over = 0;
+  double worst = 0;
+  int worst_i = 0, worst_c = 0;
+  for (int c = 0; c < kChannels; ++c)
+    for (int i = 0; i < s.points(); ++i) {
+      const double a = s.window_albedo(c, i);
+      if (!(a > kMaxPlausibleAlbedo)) continue;
+      ++over;
+      if (a > worst) worst = a, worst_i = i, worst_c = c;
+    }
+  if (!over) return;
+  char text[64], scale[64];
+  std::snprintf(text, sizeof text, "%.4g", worst);
+  std::snprintf(scale, sizeof scale, "%g", m.scale);
+  warnings.push_back(m.path + ": scale: " + std::to_string(over) + " of " + std::to_string(3 * s.points()) +
+                     " window albedos exceed 1 (largest " + text + " at point (" + std::to_string(s.px(worst_i)) +
+                     ", " + std::to_string(s.py(worst_i)) + ") channel " + kRGB[worst_c] +
+                     "); a window albedo is at most 1, is the manifest's \"scale\" (" + scale + ") right?");
+}
+
 std::string light_name(int i) {
   char name[32];
   std::snprintf(name, sizeof name, "light_%04d.exr", i);
@@ -228,7 +270,7 @@ std::string light_name(int i) {
 
 Sample import_stack(const std::string& manifest_json_path, std::vector<std::string>* warnings,
                     const StackImportOptions& options) {
-  const Manifest m = parse_manifest(manifest_json_path, warnings);
+  const Manifest m = parse_manifest(manifest_json_path, io::effective_limit(options.max_bytes), warnings);
   check_coverage(m, options, warnings);
   Sample s(m.W, m.H, m.R, m.pitch);
   Totals t;
@@ -246,6 +288,7 @@ Sample import_stack(const std::string& manifest_json_path, std::vector<std::stri
   s.info.thickness_mm = m.thickness;
   s.info.reflectance_in_window = t.in_window / n;
   s.info.reflectance_out_window = t.out_window / n;
+  if (warnings) warn_albedo(m, s, *warnings);
   if (warnings && t.negatives) {
     warnings->push_back(m.path + ": " + std::to_string(t.negatives) + " negative pixel values clamped to 0 in " +
                         std::to_string(t.images_with_negatives) + " of " + std::to_string(m.lights.size()) +

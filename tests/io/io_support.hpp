@@ -15,15 +15,17 @@
 namespace lucent::test {
 
 /// W x H sample of radius R whose valid entries are positive and span ~6 decades (so half
-/// precision meets normal and subnormal values); invalid entries stay 0.
+/// precision meets normal and subnormal values), with window albedos below 1/2 (physical: the
+/// stack importer warns about albedos above 1); invalid entries stay 0.
 inline Sample make_sample(int W, int H, int R, double pitch, std::uint32_t seed = 7) {
   Sample s(W, H, R, pitch);
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> u(0.05f, 1.0f);
+  const float amplitude = static_cast<float>(0.5 / (s.window_size() * pitch * pitch));
   for (int c = 0; c < kChannels; ++c)
     for (int i = 0; i < s.points(); ++i)
       for (int k = 0; k < s.window_size(); ++k)
-        if (s.valid(i, k)) s.at(c, i, k) = u(rng) * std::pow(10.0f, -static_cast<float>((k + c) % 6)) * 5.0f;
+        if (s.valid(i, k)) s.at(c, i, k) = u(rng) * std::pow(10.0f, -static_cast<float>((k + c) % 6)) * amplitude;
   s.info.material = "marble";
   s.info.photons = 123456789012ULL;
   s.info.seed = 18446744073709551557ULL;  // needs all 64 bits

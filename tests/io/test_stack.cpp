@@ -25,7 +25,11 @@ void write_json(const std::string& path, const json& j) {
   std::ofstream(path) << j.dump(2);
 }
 
-/// A hand-made W x H stack, radius R, scale 0.5: the image of light n has value
+/// Scale of the hand-made stack: a power of two (exact products) small enough that window
+/// albedos stay below 1 (the importer warns about larger ones).
+constexpr float kHandScale = 1.0f / 65536;
+
+/// A hand-made W x H stack, radius R, scale kHandScale: the image of light n has value
 /// 1000 n + (pixel index) + 0.25 c in channel c at every pixel.
 json hand_stack(const TempDir& dir, int W, int H, int R) {
   json lights = json::array();
@@ -43,7 +47,7 @@ json hand_stack(const TempDir& dir, int W, int H, int R) {
     lights.insert(lights.begin(), light);
   }
   return {{"format", "lucent-stack"}, {"version", 1}, {"width", W},   {"height", H},
-          {"pitch_mm", 0.5},          {"radius", R},  {"scale", 0.5}, {"material", "jade"},
+          {"pitch_mm", 0.5},          {"radius", R},  {"scale", kHandScale}, {"material", "jade"},
           {"lights", lights}};
 }
 
@@ -82,11 +86,11 @@ TEST_CASE("io: stack pixel (x+dx, y+dy) of the light at (x,y) is R_d at offset (
         const int o = s.exit_point(i, k);
         const float want =
             o < 0 ? 0.0f
-                  : 0.5f * (1000.0f * static_cast<float>(i) + static_cast<float>(o) + 0.25f * static_cast<float>(c));
+                  : kHandScale * (1000.0f * static_cast<float>(i) + static_cast<float>(o) + 0.25f * static_cast<float>(c));
         REQUIRE(s.at(c, i, k) == want);
       }
   // Light 5 at (1,1): offset (1,-1) is pixel (2,0) = index 2.
-  CHECK(s.at(0, 5, s.window().index(1, -1)) == 0.5f * (5000.0f + 2.0f));
+  CHECK(s.at(0, 5, s.window().index(1, -1)) == kHandScale * (5000.0f + 2.0f));
   CHECK(s.info.reflectance_out_window > 0.0);  // pixels beyond the window were lit too
 }
 

@@ -11,6 +11,7 @@
 
 #include "commands.hpp"
 #include "lucent/bench.hpp"
+#include "lucent/error.hpp"
 #include "lucent/fit.hpp"
 #include "lucent/io.hpp"
 #include "model_report.hpp"
@@ -41,10 +42,24 @@ struct Row {
 void run_bench_nmf(const BenchNmfArgs& a) {
   const Sample s = read_atlas(a.sample);
   check_fittable(s, a.sample);
+  if (s.radius() < 1)
+    throw InputError(a.sample, "attribute lucent.radius",
+                     "fitting needs a window radius of at least 1 pixel, this sample has R = 0");
+  Sample noise_sample;  // read and checked before the (long) peak measurement and fits
+  if (!a.noise_sample.empty()) {
+    noise_sample = read_atlas(a.noise_sample);
+    if (noise_sample.width() != s.width() || noise_sample.height() != s.height() ||
+        noise_sample.radius() != s.radius())
+      throw InputError(a.noise_sample, "--noise-sample",
+                       "is " + std::to_string(noise_sample.width()) + "x" + std::to_string(noise_sample.height()) +
+                           " points, R = " + std::to_string(noise_sample.radius()) + ", but " + a.sample + " is " +
+                           std::to_string(s.width()) + "x" + std::to_string(s.height()) +
+                           " points, R = " + std::to_string(s.radius()) + ": the noise floor needs the same geometry");
+  }
   const Context ctx = Context::from_env(true);  // profiling: device time per launch
   const PeakResult peak = a.quick ? measure_peak(ctx, 2, true) : measure_peak(ctx);
   ModelErrors noise;
-  if (!a.noise_sample.empty()) noise = evaluate(s, read_atlas(a.noise_sample));
+  if (!a.noise_sample.empty()) noise = evaluate(s, noise_sample);
 
   std::vector<Row> rows;
   for (int T : a.terms) {

@@ -2,6 +2,9 @@
 // the Table-I comparison (DESIGN §1.3) of any number of models (ours, SubEdit) against the
 // measured sample; --recon writes the first model's reconstruction R^_d as a sample atlas;
 // --independent compares against a second acquisition to see past Monte Carlo noise.
+#include <fmt/core.h>
+
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -34,6 +37,12 @@ void check_match(const Sample& s, const Model& m, const std::string& sample_path
     throw InputError(model_path, "",
                      "model window radius " + std::to_string(m.radius()) + " differs from " + sample_path + "'s " +
                          std::to_string(s.radius()));
+  // The model's profiles are per pixel of its own pitch: on another pitch its R_d (1/mm^2) is off
+  // by the squared ratio. Both come from double attributes; allow float rounding of other tools.
+  if (std::fabs(m.pitch_mm() - s.pitch_mm()) > 1e-6 * s.pitch_mm())
+    throw InputError(model_path, "attribute lucent.pitch_mm",
+                     "model pitch " + fmt::format("{:g}", m.pitch_mm()) + " mm differs from " + sample_path +
+                         "'s " + fmt::format("{:g}", s.pitch_mm()) + " mm");
 }
 
 void check_same_geometry(const Sample& s, const Sample& t, const std::string& s_path, const std::string& t_path) {

@@ -3,7 +3,9 @@
 // a Table-I summary on stdout (JSON with --json); outputs appear only when everything succeeded.
 #include <fmt/core.h>
 
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -37,6 +39,15 @@ void check_output(const std::string& path, const char* option) {
     throw InputError(path, option, "the folder of the output file does not exist");
 }
 
+/// CLI::NonNegativeNumber would print its upper bound, DBL_MAX, in 309 digits.
+std::string non_negative_number(const std::string& text) {
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0' || !(v >= 0) || !std::isfinite(v))
+    return "must be a finite number >= 0, got '" + text + "'";
+  return {};
+}
+
 void run_fit(const FitArgs& a) {
   FitOptions o = a.fit;
   o.loss = nmf_loss_from_string(a.loss);
@@ -47,6 +58,9 @@ void run_fit(const FitArgs& a) {
   const Sample s = read_atlas(a.sample, &warnings);
   for (const auto& w : warnings) std::fprintf(stderr, "lucent: warning: %s\n", w.c_str());
   check_fittable(s, a.sample);
+  if (s.radius() < 1)
+    throw InputError(a.sample, "attribute lucent.radius",
+                     "fitting needs a window radius of at least 1 pixel, this sample has R = 0");
 
   const Context ctx = Context::from_env();
   Model ours = [&] {
@@ -110,7 +124,7 @@ void add_fit_command(CLI::App& app) {
       ->check(CLI::Range(1, 1000000));
   cmd->add_option("--tolerance", a->fit.tolerance, "Stop at this relative objective change per iteration")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative_number);
   cmd->add_option("--sparsity", a->fit.sparsity, "c_sparse, subtracted from the residual P/G (paper: 0.01-0.2)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 0.99));

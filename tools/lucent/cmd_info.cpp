@@ -65,7 +65,7 @@ void run_info(const InfoArgs& a) {
     const AtlasHeader ah = read_atlas_header(a.file);  // validates the header
     j["sample"] = {{"width", ah.width},
                    {"height", ah.height},
-                   {"points", ah.width * ah.height},
+                   {"points", static_cast<long long>(ah.width) * ah.height},  // 64 bits: no overflow
                    {"radius", ah.radius},
                    {"window", 2 * ah.radius + 1},
                    {"pitch_mm", ah.pitch_mm},

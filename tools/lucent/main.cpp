@@ -23,10 +23,7 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
-  } catch (const lucent::BuildError& e) {
-    std::fprintf(stderr, "lucent: error: %s\n%s\n", e.what(), e.log().c_str());
-    return 1;
-  } catch (const std::exception& e) {
+  } catch (const std::exception& e) {  // a BuildError's what() carries the build log (once)
     std::fprintf(stderr, "lucent: error: %s\n", e.what());
     return 1;
   }
