@@ -103,8 +103,13 @@ NmfBenchmark time_nmf(const Context& ctx, const Sample& sample, int terms, int i
 /// R^_d of every valid window entry as a Sample of the model's geometry (for `eval --recon`).
 Sample reconstruct(const Model& model);
 
-/// Throws InputError (naming `sample_name`) when the sample cannot be fitted: no points, or no
-/// positive finite value in its valid windows.
+/// Largest |R_d| (1/mm^2) the float32 fits accept: measured, fits break near 1e36-1e37 (sums of
+/// squares overflow); a physical R_d is at most 1 / pitch^2.
+constexpr double kMaxFittableValue = 1e30;
+
+/// Throws InputError (naming `sample_name` and the first offending point, offset and channel)
+/// when the sample cannot be fitted: no points, a NaN/Inf or a value above kMaxFittableValue,
+/// or no positive finite value in its valid windows.
 void check_fittable(const Sample& sample, const std::string& sample_name = {});
 
 }  // namespace lucent

@@ -26,15 +26,31 @@ NmfLoss nmf_loss_from_string(const std::string& text) {
 
 void check_fittable(const Sample& sample, const std::string& name) {
   if (sample.points() == 0 || sample.data().empty()) throw InputError(name, "", "the sample is empty");
+  const Window& win = sample.window();
+  auto where = [&](int c, int i, int k) {
+    return "point (" + std::to_string(sample.px(i)) + ", " + std::to_string(sample.py(i)) + ") offset (" +
+           std::to_string(win.dx(k)) + ", " + std::to_string(win.dy(k)) + ") channel " + "RGB"[c];
+  };
+  bool positive = false;
   for (int c = 0; c < kChannels; ++c)
     for (int i = 0; i < sample.points(); ++i)
       for (int k = 0; k < sample.window_size(); ++k) {
         const float v = sample.at(c, i, k);
-        if (!std::isfinite(v))
-          throw InputError(name, "point " + std::to_string(i) + " offset " + std::to_string(k), "value is NaN or Inf");
-        if (v > 0 && sample.valid(i, k)) return;
+        if (!std::isfinite(v)) throw InputError(name, where(c, i, k), "value is NaN or Inf");
+        // Finite but near FLT_MAX: the fit's float32 sums and squares would overflow (to a NaN
+        // model, or an all-zero one); no physical R_d comes near (it is at most 1 / pitch^2).
+        if (std::fabs(v) > kMaxFittableValue) {
+          char text[256];
+          std::snprintf(text, sizeof text,
+                        "R_d = %g 1/mm^2 is too large to fit in float32 (at most %g; at pitch %g mm a whole "
+                        "window albedo of 1 in one pixel is %g): is the sample's scale right?",
+                        double(v), kMaxFittableValue, sample.pitch_mm(), 1 / (sample.pitch_mm() * sample.pitch_mm()));
+          throw InputError(name, where(c, i, k), text);
+        }
+        positive = positive || (v > 0 && sample.valid(i, k));
       }
-  throw InputError(name, "", "the sample holds no positive value in any valid window entry: nothing to fit");
+  if (!positive)
+    throw InputError(name, "", "the sample holds no positive value in any valid window entry: nothing to fit");
 }
 
 namespace {

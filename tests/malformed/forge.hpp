@@ -1,0 +1,102 @@
+// Makers of bad inputs for the malformed-input suite and the fuzz seed corpus: EXR files that
+// hold only a header (claiming any size), headers of lucent atlases and models, rewriting a valid
+// file with a change, truncation, FIFOs. Header-only, so a fuzz seed tool can include it.
+#pragma once
+#include <ImfChannelList.h>
+#include <ImfDoubleAttribute.h>
+#include <ImfFloatAttribute.h>
+#include <ImfFloatVectorAttribute.h>
+#include <ImfHeader.h>
+#include <ImfIntAttribute.h>
+#include <ImfOutputFile.h>
+#include <ImfStringAttribute.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "io/exr_file.hpp"
+#include "lucent/io.hpp"
+
+namespace lucent::test::forge {
+
+/// An EXR file of only a header and OpenEXR's line-offset table: it claims a W x H image of
+/// `channels` (float, ZIP) with `attributes`, and holds none of its pixels.
+inline void header_only_exr(const std::string& path, int W, int H, const std::vector<std::string>& channels,
+                            const Attributes& attributes) {
+  Imf::Header h(W, H);
+  h.compression() = Imf::ZIP_COMPRESSION;
+  for (const auto& c : channels) h.channels().insert(c, Imf::Channel(Imf::FLOAT));
+  for (const auto& [name, v] : attributes) {
+    if (auto s = std::get_if<std::string>(&v))
+      h.insert(name, Imf::StringAttribute(*s));
+    else if (auto i = std::get_if<int>(&v))
+      h.insert(name, Imf::IntAttribute(*i));
+    else if (auto f = std::get_if<float>(&v))
+      h.insert(name, Imf::FloatAttribute(*f));
+    else if (auto d = std::get_if<double>(&v))
+      h.insert(name, Imf::DoubleAttribute(*d));
+    else
+      h.insert(name, Imf::FloatVectorAttribute(std::get<std::vector<float>>(v)));
+  }
+  Imf::OutputFile f(path.c_str(), h);  // no pixels written: the destructor writes the table only
+}
+
+/// Header attributes of a W x H sample atlas with radius R.
+inline Attributes atlas_header(int W, int H, int R, double pitch = 0.5) {
+  return {{"lucent.kind", std::string("sample")}, {"lucent.format_version", 1}, {"lucent.width", W},
+          {"lucent.height", H},                   {"lucent.radius", R},         {"lucent.pitch_mm", pitch}};
+}
+
+/// Header attributes of a W x H model with radius R, T terms and the given knots.
+inline Attributes model_header(int W, int H, int R, int T, const std::vector<float>& knots,
+                               const std::string& kind = "ours") {
+  return {{"lucent.kind", std::string("model")}, {"lucent.format_version", 1}, {"lucent.model_kind", kind},
+          {"lucent.width", W},                   {"lucent.height", H},         {"lucent.radius", R},
+          {"lucent.pitch_mm", 0.5},              {"lucent.terms", T},          {"lucent.knots", knots}};
+}
+
+/// The layer names of a model with S knots and T terms (iso, F, H per channel).
+inline std::vector<std::string> model_channels(int S, int T) {
+  std::vector<std::string> names;
+  for (const char* c : {"R", "G", "B"}) {
+    for (int s = 0; s < S; ++s) names.push_back("iso." + std::to_string(s) + "." + c);
+    for (int t = 0; t < T; ++t) {
+      names.push_back("F." + std::to_string(t) + "." + c);
+      names.push_back("H." + std::to_string(t) + "." + c);
+    }
+  }
+  return names;
+}
+
+/// Reads every channel of a (valid) EXR file, lets `change` edit pixels or attributes, writes it back.
+inline void rewrite_exr(const std::string& path, const std::function<void(exr::Image&)>& change) {
+  std::vector<std::string> names;
+  exr::Reader r(path);
+  for (const auto& c : r.header().channels) names.push_back(c.name);
+  exr::Image img = r.read_image(names);
+  change(img);
+  exr::write_image(path, img);
+}
+
+/// Cuts `path` down to `bytes`.
+inline void truncate_file(const std::string& path, std::uintmax_t bytes) {
+  std::filesystem::resize_file(path, bytes);
+}
+
+inline void write_text(const std::string& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+/// A FIFO (named pipe) at `path`: opening it for reading blocks until a writer comes.
+inline std::string make_fifo(const std::string& path) {
+  if (mkfifo(path.c_str(), 0600) != 0) throw std::runtime_error("mkfifo " + path + " failed");
+  return path;
+}
+
+}  // namespace lucent::test::forge
