@@ -2,12 +2,14 @@
 // are the isotropic knots, the NMF feature (F) and coefficient (H) images and the edit maps, with
 // the geometry, knots, fit options and fit errors in header attributes.
 #pragma once
+#include "lucent/export.hpp"
 #include <cstddef>
 #include <cstdint>
 #include <string>
 
 #include "lucent/model.hpp"
 
+LUCENT_API_BEGIN
 namespace lucent {
 
 /// Version of the model file format this build writes and reads (`lucent.format_version`).
@@ -34,3 +36,4 @@ constexpr std::size_t kMaxModelKnots = 4096;
 Model read_model(const std::string& path, std::uint64_t max_bytes = 0);
 
 }  // namespace lucent
+LUCENT_API_END
