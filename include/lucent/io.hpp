@@ -139,6 +139,12 @@ struct StackImportOptions {
 Sample import_stack(const std::string& manifest_json_path, std::vector<std::string>* warnings = nullptr,
                     const StackImportOptions& options = {});
 
+/// The files import_stack() would read: the manifest itself, then every light image as resolved
+/// against the manifest's folder, in manifest order. Validates the manifest like import_stack()
+/// (so every manifest error is thrown here too), reads no image. For tools that must know their
+/// inputs before writing outputs (`lucent import` refuses an output that is one of them).
+std::vector<std::string> stack_files(const std::string& manifest_json_path, const StackImportOptions& options = {});
+
 struct StackWriteOptions {
   PixelType pixels = PixelType::Float;
   double scale = 1.0;  ///< written to the manifest; pixel values are R_d / scale

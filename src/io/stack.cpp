@@ -297,6 +297,13 @@ Sample import_stack(const std::string& manifest_json_path, std::vector<std::stri
   return s;
 }
 
+std::vector<std::string> stack_files(const std::string& manifest_json_path, const StackImportOptions& options) {
+  const Manifest m = parse_manifest(manifest_json_path, io::effective_limit(options.max_bytes), nullptr);
+  std::vector<std::string> files{manifest_json_path};
+  for (const auto& l : m.lights) files.push_back(l.image.string());
+  return files;
+}
+
 void write_stack(const Sample& s, const std::string& folder, const StackWriteOptions& options) {
   const std::string manifest = (fs::path(folder) / "manifest.json").string();
   if (!(options.scale > 0) || !std::isfinite(options.scale))

@@ -57,10 +57,10 @@ TEST_CASE("malformed: acquisition stacks", "[malformed]") {
              std::filesystem::create_directory(d.file("stack"));
              return d.file("stack");
            },
-           {"is a folder, not a manifest.json file"}},
+           {"is a folder"}},
           {"a FIFO given as the manifest (was: blocked forever)",
            [](const TempDir& d) { return forge::make_fifo(d.file("manifest.json")); },
-           {"is a FIFO"}},
+           {"FIFO"}},
           {"a manifest larger than 1/64 of the read limit",
            [](const TempDir& d) {
              json j = manifest(2, 1, 0, {{{"file", "a.exr"}, {"x", 0}, {"y", 0}}});

@@ -4,7 +4,6 @@
 #include <fmt/core.h>
 
 #include <cstdio>
-#include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -12,6 +11,7 @@
 
 #include "acquire_cli.hpp"
 #include "commands.hpp"
+#include "io/output_guard.hpp"
 #include "lucent/acquire.hpp"
 #include "lucent/error.hpp"
 #include "lucent/io.hpp"
@@ -102,9 +102,10 @@ void run_acquire(AcquireArgs a, const CLI::App& cmd) {
     throw InputError("", "--bottom", "must be 'matched' or 'fresnel', got '" + a.bottom + "'");
   // Cheap checks first, so that bad input fails before minutes of tracing.
   validate(o);
-  const std::filesystem::path out(a.output);
-  if (out.has_parent_path() && !std::filesystem::is_directory(out.parent_path()))
-    throw InputError(a.output, "-o", "the folder of the output file does not exist");
+  OutputSet out;  // -o '' or an unwritable folder fails now, not after the simulation
+  out.output(a.output, "-o");
+  out.check();
+  const std::string atlas_file = out.stage(a.output);
 
   Context ctx = Context::from_env();
   AcquireStats st;
@@ -116,7 +117,8 @@ void run_acquire(AcquireArgs a, const CLI::App& cmd) {
   }();
   AtlasWriteOptions w;
   w.pixels = a.half ? PixelType::Half : PixelType::Float;
-  write_atlas(a.output, s, w);
+  write_atlas(atlas_file, s, w);
+  out.commit();
 
   if (a.json) {
     nlohmann::json j = acquisition_json(o, s, st);

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "io/output_guard.hpp"
 #include "lucent/error.hpp"
 #include "lucent/fit.hpp"
 #include "lucent/io.hpp"
@@ -76,6 +77,15 @@ nlohmann::json independent_report(const EvalArgs& a, const Sample& s, const Samp
 }
 
 void run_eval(const EvalArgs& a) {
+  // --recon must not be the sample, a model or the independent sample (by file identity), and is
+  // checked and staged before the evaluation; it appears only when everything succeeded.
+  OutputSet out;
+  out.input(a.sample, "sample");
+  for (const auto& m : a.models) out.input(m, "model");
+  if (!a.independent.empty()) out.input(a.independent, "--independent");
+  if (!a.recon.empty()) out.output(a.recon, "--recon");
+  out.check();
+  const std::string recon_file = a.recon.empty() ? std::string() : out.stage(a.recon);
   std::vector<std::string> warnings;
   const Sample s = read_atlas(a.sample, &warnings);
   for (const auto& w : warnings) std::fprintf(stderr, "lucent: warning: %s\n", w.c_str());
@@ -96,7 +106,10 @@ void run_eval(const EvalArgs& a) {
   }
   std::vector<ModelRow> rows;
   for (std::size_t n = 0; n < models.size(); ++n) rows.push_back({a.models[n], &models[n], evaluate(s, models[n])});
-  if (!a.recon.empty()) write_atlas(a.recon, reconstruct(models.front()));
+  if (!a.recon.empty()) {
+    write_atlas(recon_file, reconstruct(models.front()));
+    out.commit();
+  }
 
   const std::size_t orig = original_bytes(s);
   if (a.json) {

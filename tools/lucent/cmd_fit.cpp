@@ -6,13 +6,13 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "commands.hpp"
+#include "io/output_guard.hpp"
 #include "lucent/error.hpp"
 #include "lucent/fit.hpp"
 #include "lucent/io.hpp"
@@ -32,13 +32,6 @@ struct FitArgs {
   bool json = false, quiet = false;
 };
 
-void check_output(const std::string& path, const char* option) {
-  const std::filesystem::path p(path);
-  const auto dir = p.has_parent_path() ? p.parent_path() : std::filesystem::path(".");
-  if (!std::filesystem::is_directory(dir))
-    throw InputError(path, option, "the folder of the output file does not exist");
-}
-
 /// CLI::NonNegativeNumber would print its upper bound, DBL_MAX, in 309 digits.
 std::string non_negative_number(const std::string& text) {
   char* end = nullptr;
@@ -51,9 +44,17 @@ std::string non_negative_number(const std::string& text) {
 void run_fit(const FitArgs& a) {
   FitOptions o = a.fit;
   o.loss = nmf_loss_from_string(a.loss);
-  // Cheap checks first, so that bad input fails before minutes of fitting.
-  check_output(a.output, "-o");
-  if (!a.subedit.empty()) check_output(a.subedit, "--subedit");
+  // Inputs and outputs first: an output that is the sample or the other output (by file
+  // identity), a folder, or in an unwritable folder fails before minutes of fitting. Outputs are
+  // staged now (temp files, removed on failure and on SIGINT/SIGTERM) and renamed together at
+  // the end, so a failed second write never costs the first, nor a file that existed before.
+  OutputSet out;
+  out.input(a.sample, "sample");
+  out.output(a.output, "-o");
+  if (!a.subedit.empty()) out.output(a.subedit, "--subedit");
+  out.check();
+  const std::string ours_file = out.stage(a.output);
+  const std::string sub_file = a.subedit.empty() ? std::string() : out.stage(a.subedit);
   std::vector<std::string> warnings;
   const Sample s = read_atlas(a.sample, &warnings);
   for (const auto& w : warnings) std::fprintf(stderr, "lucent: warning: %s\n", w.c_str());
@@ -74,16 +75,9 @@ void run_fit(const FitArgs& a) {
     ProgressBar bar("subedit", 1.0, "", a.quiet);
     sub = fit_subedit(s, so, bar.fn());
   }
-  write_model(a.output, ours);
-  if (!a.subedit.empty()) {
-    try {
-      write_model(a.subedit, sub);
-    } catch (...) {
-      std::error_code ec;  // both files or neither
-      std::filesystem::remove(a.output, ec);
-      throw;
-    }
-  }
+  write_model(ours_file, ours);
+  if (!a.subedit.empty()) write_model(sub_file, sub);
+  out.commit();  // both files or neither
 
   std::vector<ModelRow> rows{{a.output, &ours, ours.fit.errors}};
   if (!a.subedit.empty()) rows.push_back({a.subedit, &sub, sub.fit.errors});

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "io/output_guard.hpp"
 #include "lucent/io.hpp"
 
 namespace lucent::cli {
@@ -31,10 +32,20 @@ void run_import(const ImportArgs& a) {
   StackImportOptions opt;
   opt.allow_missing_lights = a.allow_missing;
   opt.negative = a.refuse_negative ? NegativePolicy::Refuse : NegativePolicy::Clamp;
+  // The output must not be the manifest or any light image it names (by file identity): those
+  // are known from the manifest alone, before any image is read.
+  OutputSet out;
+  out.input(a.manifest, "manifest");
+  for (const auto& f : stack_files(a.manifest, opt))
+    if (f != a.manifest && std::filesystem::exists(f)) out.input(f, "light image");  // a missing one: import_stack says which light
+  out.output(a.output, "-o");
+  out.check();
+  const std::string atlas_file = out.stage(a.output);
   const Sample s = import_stack(a.manifest, &warnings, opt);
   AtlasWriteOptions wopt;
   wopt.pixels = a.half ? PixelType::Half : PixelType::Float;
-  write_atlas(a.output, s, wopt);
+  write_atlas(atlas_file, s, wopt);
+  out.commit();
   for (const auto& w : warnings) std::fprintf(stderr, "lucent: warning: %s\n", w.c_str());
 
   const auto file_bytes = std::filesystem::file_size(a.output);
