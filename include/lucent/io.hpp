@@ -70,8 +70,9 @@ struct ReadOptions {
 /// Validates: a readable regular EXR file (truncated or corrupt -> error), `lucent.kind` ==
 /// "sample", `lucent.format_version` == 1, the sizes and pitch (at most kMaxPoints points and
 /// radius kMaxRadius), the image size against W, H and R (both named on mismatch), a claimed size
-/// that the file can hold and the memory limit (options.max_bytes) allows, channels R, G, B present, no NaN/Inf in any valid entry (the first
-/// offending point, offset and channel is named). Negative values follow `options.negative`.
+/// that the file can hold and the memory limit (options.max_bytes) allows, channels R, G, B
+/// present, no NaN/Inf in any valid entry (the first offending point, offset and channel is
+/// named). Negative values follow `options.negative`.
 /// Invalid entries (exit point outside the sample) are not data: they are read as 0, and a
 /// non-zero value there only adds a warning. Warnings (counted, one line each) are appended to
 /// `*warnings` when given; the library prints nothing. Every failure is an InputError naming

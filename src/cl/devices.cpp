@@ -1,6 +1,5 @@
 // Platform/device discovery and selection by LUCENT_DEVICE-style selectors.
 #include <CL/cl.h>
-
 #include <unistd.h>
 
 #include <algorithm>

@@ -85,7 +85,8 @@ std::optional<std::vector<unsigned char>> ProgramCache::load(const std::string& 
   const std::string path = path_for(key);
   std::string s;
   switch (read_entry(path, s)) {
-    case Entry::Missing: return std::nullopt;
+    case Entry::Missing:
+      return std::nullopt;
     case Entry::NotAFile: {
       // A folder (or FIFO, ...) where an entry belongs is damage too: remove it when that is safe
       // (an empty folder, a FIFO; never a folder with files in it), else it stays a plain miss.
@@ -93,7 +94,8 @@ std::optional<std::vector<unsigned char>> ProgramCache::load(const std::string& 
       if (fs::remove(path, ec) && discarded) *discarded = true;
       return std::nullopt;
     }
-    case Entry::Read: break;
+    case Entry::Read:
+      break;
   }
   std::size_t at = sizeof kMagic;
   std::uint32_t version = 0;

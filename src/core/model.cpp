@@ -119,7 +119,8 @@ Model::Model(ModelKind kind, int width, int height, int radius, double pitch_mm,
                          " points and radius " + std::to_string(kMaxRadius) + ")");
   unsigned long long floats = 0;
   if (__builtin_mul_overflow(static_cast<unsigned long long>(N) * kChannels,
-                             static_cast<unsigned long long>(knot_count()) + 2ull * static_cast<unsigned>(T_), &floats) ||
+                             static_cast<unsigned long long>(knot_count()) + 2ull * static_cast<unsigned>(T_),
+                             &floats) ||
       floats > iso_.max_size())
     throw InputError("", "", "model holds more values than memory can address");
   iso_.assign(std::size_t(kChannels) * points() * knot_count(), 0.0f);

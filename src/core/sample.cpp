@@ -10,16 +10,17 @@ namespace lucent {
 
 Sample::Sample(int width, int height, int radius, double pitch_mm)
     : W_(width), H_(height), win_{radius}, pitch_(pitch_mm) {
-  const std::string size = std::to_string(width) + "x" + std::to_string(height) + " with window radius " +
-                           std::to_string(radius);
+  const std::string size =
+      std::to_string(width) + "x" + std::to_string(height) + " with window radius " + std::to_string(radius);
   if (width <= 0 || height <= 0 || radius < 0) throw InputError("", "", "sample size " + size + " is impossible");
   if (!(pitch_mm > 0) || !std::isfinite(pitch_mm))
     throw InputError("", "", "sample pitch must be a positive number of mm, got " + std::to_string(pitch_mm));
   // Counted in 64 bits: W * H and (2R+1)^2 overflow int long before memory runs out.
   const long long points = static_cast<long long>(width) * height;
   if (points > kMaxPoints)
-    throw InputError("", "", "sample " + size + " has " + std::to_string(points) + " points, more than " +
-                                 std::to_string(kMaxPoints));
+    throw InputError(
+        "", "",
+        "sample " + size + " has " + std::to_string(points) + " points, more than " + std::to_string(kMaxPoints));
   if (radius > kMaxRadius)
     throw InputError("", "", "sample " + size + ": the window radius may be at most " + std::to_string(kMaxRadius));
   const unsigned long long K = static_cast<unsigned long long>(win_.size());

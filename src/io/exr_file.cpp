@@ -3,6 +3,7 @@
 // strip reading, and the NaN/Inf/negative value checks.
 #include "io/exr_file.hpp"
 
+#include <IexBaseExc.h>
 #include <ImfChannelList.h>
 #include <ImfDoubleAttribute.h>
 #include <ImfFloatAttribute.h>
@@ -13,7 +14,6 @@
 #include <ImfInputFile.h>
 #include <ImfIntAttribute.h>
 #include <ImfOutputFile.h>
-#include <IexBaseExc.h>
 #include <ImfStringAttribute.h>
 #include <ImfTileDescriptionAttribute.h>
 #include <fcntl.h>
@@ -99,7 +99,8 @@ class FdIStream : public Imf::IStream {
     while (done < static_cast<std::size_t>(n)) {
       const ssize_t r = ::pread(fd_, c + done, static_cast<std::size_t>(n) - done, static_cast<off_t>(pos_ + done));
       if (r < 0 && errno == EINTR) continue;
-      if (r <= 0) throw Iex::InputExc(r < 0 ? "read failed: " + io::errno_text(errno) : "the file shrank while being read");
+      if (r <= 0)
+        throw Iex::InputExc(r < 0 ? "read failed: " + io::errno_text(errno) : "the file shrank while being read");
       done += static_cast<std::size_t>(r);
     }
     pos_ += static_cast<std::uint64_t>(n);
@@ -313,15 +314,23 @@ namespace {
 /// DWA (lossy, RLE + deflate of DCT coefficients) and anything newer get a bound of 2^20.
 double max_compression_ratio(Imf::Compression c) {
   switch (c) {
-    case Imf::NO_COMPRESSION: return 1;
-    case Imf::RLE_COMPRESSION: return 64;
+    case Imf::NO_COMPRESSION:
+      return 1;
+    case Imf::RLE_COMPRESSION:
+      return 64;
     case Imf::ZIPS_COMPRESSION:
-    case Imf::ZIP_COMPRESSION: return 1032;
-    case Imf::PXR24_COMPRESSION: return 1376;
-    case Imf::PIZ_COMPRESSION: return 4096;
-    case Imf::B44_COMPRESSION: return 2.3;
-    case Imf::B44A_COMPRESSION: return 11;
-    default: return 1048576;
+    case Imf::ZIP_COMPRESSION:
+      return 1032;
+    case Imf::PXR24_COMPRESSION:
+      return 1376;
+    case Imf::PIZ_COMPRESSION:
+      return 4096;
+    case Imf::B44_COMPRESSION:
+      return 2.3;
+    case Imf::B44A_COMPRESSION:
+      return 11;
+    default:
+      return 1048576;
   }
 }
 
@@ -329,13 +338,17 @@ double max_compression_ratio(Imf::Compression c) {
 int lines_per_chunk(Imf::Compression c) {
   switch (c) {
     case Imf::ZIP_COMPRESSION:
-    case Imf::PXR24_COMPRESSION: return 16;
+    case Imf::PXR24_COMPRESSION:
+      return 16;
     case Imf::PIZ_COMPRESSION:
     case Imf::B44_COMPRESSION:
     case Imf::B44A_COMPRESSION:
-    case Imf::DWAA_COMPRESSION: return 32;
-    case Imf::DWAB_COMPRESSION: return 256;
-    default: return 1;
+    case Imf::DWAA_COMPRESSION:
+      return 32;
+    case Imf::DWAB_COMPRESSION:
+      return 256;
+    default:
+      return 1;
   }
 }
 
@@ -351,13 +364,13 @@ void check_claimed_size(const std::string& path, const Imf::Header& h, std::int6
     const Imf::Channel& ch = it.channel();
     const std::int64_t xs = std::max(1, ch.xSampling), ys = std::max(1, ch.ySampling);
     const std::uint64_t bytes = ch.type == Imf::HALF ? 2 : 4;
-    raw = io::sat_add(raw, io::sat_mul(io::sat_mul(bytes, std::uint64_t((W + xs - 1) / xs)),
-                                       std::uint64_t((H + ys - 1) / ys)));
+    raw = io::sat_add(
+        raw, io::sat_mul(io::sat_mul(bytes, std::uint64_t((W + xs - 1) / xs)), std::uint64_t((H + ys - 1) / ys)));
   }
   const double ratio = max_compression_ratio(h.compression());
   double need = static_cast<double>(raw) / ratio;
-  if (!h.hasTileDescription()) need += 16.0 * static_cast<double>((H + lines_per_chunk(h.compression()) - 1) /
-                                                                   lines_per_chunk(h.compression()));
+  if (!h.hasTileDescription())
+    need += 16.0 * static_cast<double>((H + lines_per_chunk(h.compression()) - 1) / lines_per_chunk(h.compression()));
   if (need <= static_cast<double>(file_bytes)) return;
   throw InputError(path, "dataWindow",
                    "the header claims a " + std::to_string(W) + "x" + std::to_string(H) + " image with " +

@@ -41,8 +41,8 @@ RegularFile open_regular(const std::string& path, const char* what) {
   if (!S_ISREG(st.st_mode)) {
     ::close(fd);
     if (S_ISDIR(st.st_mode)) throw InputError(path, "", std::string("is a folder, not ") + what);
-    throw InputError(path, "", std::string("is ") + kind_of(st.st_mode) + ", not " + what +
-                                   " (lucent reads regular files only)");
+    throw InputError(path, "",
+                     std::string("is ") + kind_of(st.st_mode) + ", not " + what + " (lucent reads regular files only)");
   }
   // Regular files never block; back to ordinary mode for the readers.
   const int flags = ::fcntl(fd, F_GETFL);

@@ -22,8 +22,8 @@ bool parse_bytes(const std::string& text, std::uint64_t& out) {
   if (end != number.c_str() + number.size() || !(v > 0)) return false;
   std::string unit = text.substr(n);
   for (char& c : unit) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-  if (unit.size() > 1 && unit.back() == 'B') unit.pop_back();          // "GB", "GIB" -> "G", "GI"
-  if (unit.size() == 2 && unit.back() == 'I') unit.pop_back();         // "GI" -> "G"
+  if (unit.size() > 1 && unit.back() == 'B') unit.pop_back();   // "GB", "GIB" -> "G", "GI"
+  if (unit.size() == 2 && unit.back() == 'I') unit.pop_back();  // "GI" -> "G"
   static const std::string units = "KMGTPE";
   double scale = 1;
   if (!unit.empty()) {

@@ -137,13 +137,13 @@ Manifest parse_manifest(const std::string& path, std::uint64_t limit, std::vecto
                      std::to_string(m.W) + "x" + std::to_string(m.H) + " is " + std::to_string(points) +
                          " points, more than " + std::to_string(kMaxPoints));
   // The sample, one light image (3 float planes) and the coverage map, before anything is read.
-  const std::uint64_t bytes = io::sat_add(
-      io::sat_mul(io::sat_mul(points, io::sat_mul(side, side)), kChannels * sizeof(float)),
-      io::sat_mul(points, kChannels * sizeof(float) + 1));
-  io::check_memory_claim(path, "width, height, radius",
-                         "a " + std::to_string(m.W) + "x" + std::to_string(m.H) + "-point sample with radius " +
-                             std::to_string(m.R),
-                         bytes, limit);
+  const std::uint64_t bytes =
+      io::sat_add(io::sat_mul(io::sat_mul(points, io::sat_mul(side, side)), kChannels * sizeof(float)),
+                  io::sat_mul(points, kChannels * sizeof(float) + 1));
+  io::check_memory_claim(
+      path, "width, height, radius",
+      "a " + std::to_string(m.W) + "x" + std::to_string(m.H) + "-point sample with radius " + std::to_string(m.R),
+      bytes, limit);
   if (!(m.pitch > 0) || !std::isfinite(m.pitch)) throw InputError(path, "pitch_mm", "must be a positive number of mm");
   if (j.contains("scale")) {
     m.scale = f.number(j["scale"], "scale");

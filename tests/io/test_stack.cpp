@@ -46,7 +46,7 @@ json hand_stack(const TempDir& dir, int W, int H, int R) {
     const json light = {{"file", name}, {"x", n % W}, {"y", n / W}};
     lights.insert(lights.begin(), light);
   }
-  return {{"format", "lucent-stack"}, {"version", 1}, {"width", W},   {"height", H},
+  return {{"format", "lucent-stack"}, {"version", 1}, {"width", W},          {"height", H},
           {"pitch_mm", 0.5},          {"radius", R},  {"scale", kHandScale}, {"material", "jade"},
           {"lights", lights}};
 }
@@ -84,9 +84,9 @@ TEST_CASE("io: stack pixel (x+dx, y+dy) of the light at (x,y) is R_d at offset (
     for (int i = 0; i < s.points(); ++i)
       for (int k = 0; k < s.window_size(); ++k) {
         const int o = s.exit_point(i, k);
-        const float want =
-            o < 0 ? 0.0f
-                  : kHandScale * (1000.0f * static_cast<float>(i) + static_cast<float>(o) + 0.25f * static_cast<float>(c));
+        const float want = o < 0 ? 0.0f
+                                 : kHandScale * (1000.0f * static_cast<float>(i) + static_cast<float>(o) +
+                                                 0.25f * static_cast<float>(c));
         REQUIRE(s.at(c, i, k) == want);
       }
   // Light 5 at (1,1): offset (1,-1) is pixel (2,0) = index 2.

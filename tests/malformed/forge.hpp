@@ -49,16 +49,26 @@ inline void header_only_exr(const std::string& path, int W, int H, const std::ve
 
 /// Header attributes of a W x H sample atlas with radius R.
 inline Attributes atlas_header(int W, int H, int R, double pitch = 0.5) {
-  return {{"lucent.kind", std::string("sample")}, {"lucent.format_version", 1}, {"lucent.width", W},
-          {"lucent.height", H},                   {"lucent.radius", R},         {"lucent.pitch_mm", pitch}};
+  return {{"lucent.kind", std::string("sample")},
+          {"lucent.format_version", 1},
+          {"lucent.width", W},
+          {"lucent.height", H},
+          {"lucent.radius", R},
+          {"lucent.pitch_mm", pitch}};
 }
 
 /// Header attributes of a W x H model with radius R, T terms and the given knots.
 inline Attributes model_header(int W, int H, int R, int T, const std::vector<float>& knots,
                                const std::string& kind = "ours") {
-  return {{"lucent.kind", std::string("model")}, {"lucent.format_version", 1}, {"lucent.model_kind", kind},
-          {"lucent.width", W},                   {"lucent.height", H},         {"lucent.radius", R},
-          {"lucent.pitch_mm", 0.5},              {"lucent.terms", T},          {"lucent.knots", knots}};
+  return {{"lucent.kind", std::string("model")},
+          {"lucent.format_version", 1},
+          {"lucent.model_kind", kind},
+          {"lucent.width", W},
+          {"lucent.height", H},
+          {"lucent.radius", R},
+          {"lucent.pitch_mm", 0.5},
+          {"lucent.terms", T},
+          {"lucent.knots", knots}};
 }
 
 /// The layer names of a model with S knots and T terms (iso, F, H per channel).

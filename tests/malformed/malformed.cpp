@@ -27,7 +27,8 @@ class ScopedEnv {
     }
   }
   ~ScopedEnv() {
-    for (const auto& s : saved_) s.had ? (void)setenv(s.name.c_str(), s.value.c_str(), 1) : (void)unsetenv(s.name.c_str());
+    for (const auto& s : saved_)
+      s.had ? (void)setenv(s.name.c_str(), s.value.c_str(), 1) : (void)unsetenv(s.name.c_str());
   }
 
  private:

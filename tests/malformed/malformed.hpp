@@ -15,17 +15,17 @@ namespace lucent::test::malformed {
 
 /// How one reader is driven.
 struct Reader {
-  std::string name;                                  ///< "atlas", "model", "stack", ...
-  std::function<void(const std::string&)> read;      ///< the library reader of `path`
+  std::string name;                              ///< "atlas", "model", "stack", ...
+  std::function<void(const std::string&)> read;  ///< the library reader of `path`
   /// The CLI arguments that read `path` (shell words; may write helper inputs into `dir`).
   std::function<std::string(const std::string& path, const TempDir& dir)> cli;
 };
 
 /// One bad input.
 struct Case {
-  std::string name;                               ///< what is wrong with it
+  std::string name;                                 ///< what is wrong with it
   std::function<std::string(const TempDir&)> make;  ///< writes it into the folder, returns its path
-  std::vector<std::string> expect;                ///< substrings of the message (the path is always checked)
+  std::vector<std::string> expect;                  ///< substrings of the message (the path is always checked)
   std::string env = {};  ///< environment for both runs, "NAME=value ..." (e.g. "LUCENT_READ_LIMIT=64K")
 };
 

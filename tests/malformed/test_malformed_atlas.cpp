@@ -94,8 +94,9 @@ TEST_CASE("malformed: atlas values the float32 fit cannot take are refused, nami
       return d.file("big.exr");
     };
   };
-  malformed::run(fit, {
-                          {"atlas filled with 1e38", filled(1e38f), {"point (0, 0) offset (0, 0) channel R", "too large"}},
-                          {"atlas filled with 3e38", filled(3e38f), {"R_d = 3e+38", "too large"}},
-                      });
+  malformed::run(fit,
+                 {
+                     {"atlas filled with 1e38", filled(1e38f), {"point (0, 0) offset (0, 0) channel R", "too large"}},
+                     {"atlas filled with 3e38", filled(3e38f), {"R_d = 3e+38", "too large"}},
+                 });
 }

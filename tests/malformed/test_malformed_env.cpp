@@ -149,7 +149,8 @@ TEST_CASE("malformed: a kernel that does not build prints its log once", "[malfo
     old ? (void)setenv("LUCENT_KERNEL_DIR", saved.c_str(), 1) : (void)unsetenv("LUCENT_KERNEL_DIR");
   }
   REQUIRE(in_log > 0);
-  const auto r = run_cli("bench peak --quick --repeats 1 --no-host", "LUCENT_KERNEL_DIR='" + kernels.path().string() + "'");
+  const auto r =
+      run_cli("bench peak --quick --repeats 1 --no-host", "LUCENT_KERNEL_DIR='" + kernels.path().string() + "'");
   CHECK(r.code == 1);
   CHECK(count(r.err, "undeclared_thing_in_peak") == in_log);  // was: twice as many (log printed twice)
   CHECK(count(r.err, "compiler log") == 1);

@@ -36,57 +36,58 @@ const malformed::Reader kModel{"model", [](const std::string& p) { read_model(p)
 }  // namespace
 
 TEST_CASE("malformed: model files", "[malformed]") {
-  malformed::run(
-      kModel,
-      {
-          {"header-only model claiming 3000 x 3000 points, T = 16 (was: 2.7 GB allocated by eval)",
-           [](const TempDir& d) {
-             const std::vector<float> knots{0, 1, 2, 4, 8, 12, 16, 24};
-             forge::header_only_exr(d.file("m.exr"), 3000, 3000, forge::model_channels(8, 16),
-                                    forge::model_header(3000, 3000, 17, 16, knots));
-             return d.file("m.exr");
-           },
-           {"claims a 3000x3000 image with 120 channel(s)", "truncated"}},
-          {"valid model above LUCENT_READ_LIMIT (the sample of eval is below it)",
-           [](const TempDir& d) { return model_file(d, {}, 16); },
-           {"4x3-point model with 16 terms", "read limit of 4 KiB"},
-           "LUCENT_READ_LIMIT=4K"},
-          {"no lucent.knots (was: the file and attribute named twice)",
-           [](const TempDir& d) {
-             const std::string f = model_file(d);
-             forge::rewrite_exr(f, [](exr::Image& img) { img.attributes.erase("lucent.knots"); });
-             return f;
-           },
-           {": attribute lucent.knots: missing header attribute"}},
-          {"knots that do not increase",
-           [](const TempDir& d) {
-             const std::string f = model_file(d);
-             forge::rewrite_exr(f, [](exr::Image& img) { img.attributes["lucent.knots"] = std::vector<float>{0, 2, 1, 3}; });
-             return f;
-           },
-           {"attribute lucent.knots: radial knot radii must strictly increase"}},
-          {"an ours model with T = 0 (was: loaded and evaluated to zero)",
-           [](const TempDir& d) {
-             const std::string f = model_file(d);
-             forge::rewrite_exr(f, [](exr::Image& img) {
-               img.attributes["lucent.terms"] = 0;
-               for (auto it = img.planes.begin(); it != img.planes.end();)
-                 it = it->first[0] == 'F' || it->first[0] == 'H' ? img.planes.erase(it) : std::next(it);
-             });
-             return f;
-           },
-           {"attribute lucent.terms", "needs at least one NMF term"}},
-          {"edit.range of 1e-30 (was: errors near 1e59)",
-           [](const TempDir& d) {
-             const std::string f = model_file(d, [](Model& m) {
-               for (int c = 0; c < kChannels; ++c) {
-                 m.edits.albedo_scale[c].assign(12, 1.0f);
-                 m.edits.range_scale[c].assign(12, 2.0f);
-               }
-             });
-             forge::rewrite_exr(f, [](exr::Image& img) { img.planes.at("edit.range.G")[5] = 1e-30f; });
-             return f;
-           },
-           {"edit.range.G pixel (1, 1)", "outside [1/64, 64]"}},
-      });
+  malformed::run(kModel,
+                 {
+                     {"header-only model claiming 3000 x 3000 points, T = 16 (was: 2.7 GB allocated by eval)",
+                      [](const TempDir& d) {
+                        const std::vector<float> knots{0, 1, 2, 4, 8, 12, 16, 24};
+                        forge::header_only_exr(d.file("m.exr"), 3000, 3000, forge::model_channels(8, 16),
+                                               forge::model_header(3000, 3000, 17, 16, knots));
+                        return d.file("m.exr");
+                      },
+                      {"claims a 3000x3000 image with 120 channel(s)", "truncated"}},
+                     {"valid model above LUCENT_READ_LIMIT (the sample of eval is below it)",
+                      [](const TempDir& d) { return model_file(d, {}, 16); },
+                      {"4x3-point model with 16 terms", "read limit of 4 KiB"},
+                      "LUCENT_READ_LIMIT=4K"},
+                     {"no lucent.knots (was: the file and attribute named twice)",
+                      [](const TempDir& d) {
+                        const std::string f = model_file(d);
+                        forge::rewrite_exr(f, [](exr::Image& img) { img.attributes.erase("lucent.knots"); });
+                        return f;
+                      },
+                      {": attribute lucent.knots: missing header attribute"}},
+                     {"knots that do not increase",
+                      [](const TempDir& d) {
+                        const std::string f = model_file(d);
+                        forge::rewrite_exr(f, [](exr::Image& img) {
+                          img.attributes["lucent.knots"] = std::vector<float>{0, 2, 1, 3};
+                        });
+                        return f;
+                      },
+                      {"attribute lucent.knots: radial knot radii must strictly increase"}},
+                     {"an ours model with T = 0 (was: loaded and evaluated to zero)",
+                      [](const TempDir& d) {
+                        const std::string f = model_file(d);
+                        forge::rewrite_exr(f, [](exr::Image& img) {
+                          img.attributes["lucent.terms"] = 0;
+                          for (auto it = img.planes.begin(); it != img.planes.end();)
+                            it = it->first[0] == 'F' || it->first[0] == 'H' ? img.planes.erase(it) : std::next(it);
+                        });
+                        return f;
+                      },
+                      {"attribute lucent.terms", "needs at least one NMF term"}},
+                     {"edit.range of 1e-30 (was: errors near 1e59)",
+                      [](const TempDir& d) {
+                        const std::string f = model_file(d, [](Model& m) {
+                          for (int c = 0; c < kChannels; ++c) {
+                            m.edits.albedo_scale[c].assign(12, 1.0f);
+                            m.edits.range_scale[c].assign(12, 2.0f);
+                          }
+                        });
+                        forge::rewrite_exr(f, [](exr::Image& img) { img.planes.at("edit.range.G")[5] = 1e-30f; });
+                        return f;
+                      },
+                      {"edit.range.G pixel (1, 1)", "outside [1/64, 64]"}},
+                 });
 }

@@ -2,8 +2,8 @@
 // output (by file identity, whatever the spelling), a folder as an output next to a pre-existing
 // file, unwritable or empty output paths found before long work, and SIGTERM/SIGINT during the
 // work leaving no temp file and every pre-existing file as it was.
-#include <signal.h>
 #include <fcntl.h>
+#include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -117,8 +117,7 @@ TEST_CASE("outputs: acquire checks its output before simulating", "[malformed][c
   if (geteuid() != 0) fs::permissions(dir.file("ro"), fs::perms::owner_all);
 }
 
-TEST_CASE("outputs: SIGTERM or SIGINT during a fit leaves no temp file and the old output intact",
-          "[malformed][cli]") {
+TEST_CASE("outputs: SIGTERM or SIGINT during a fit leaves no temp file and the old output intact", "[malformed][cli]") {
   for (int sig : {SIGTERM, SIGINT}) {
     INFO("signal " << sig);
     TempDir dir;
@@ -126,8 +125,8 @@ TEST_CASE("outputs: SIGTERM or SIGINT during a fit leaves no temp file and the o
     write_atlas(s, blocked_sample(8, 6, 2, 3));
     std::ofstream(m) << "the previous model";
     // A fit that would run for hours (no tolerance stop); its outputs are staged from the start.
-    std::vector<std::string> args{LUCENT_CLI, "fit", s, "--terms", "2", "--iterations", "1000000",
-                                  "--tolerance", "0", "-q", "-o", m, "--subedit", dir.file("sub.exr")};
+    std::vector<std::string> args{LUCENT_CLI,    "fit", s,    "--terms", "2", "--iterations", "1000000",
+                                  "--tolerance", "0",   "-q", "-o",      m,   "--subedit",    dir.file("sub.exr")};
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);

@@ -15,14 +15,13 @@ using json = nlohmann::json;
 
 namespace {
 
-const malformed::Reader kStack{"stack", [](const std::string& p) { import_stack(p); },
-                               [](const std::string& p, const TempDir& d) {
-                                 return "import '" + p + "' -o '" + d.file("out.exr") + "'";
-                               }};
+const malformed::Reader kStack{
+    "stack", [](const std::string& p) { import_stack(p); },
+    [](const std::string& p, const TempDir& d) { return "import '" + p + "' -o '" + d.file("out.exr") + "'"; }};
 
 json manifest(int W, int H, int R, json lights = json::array()) {
-  return {{"format", "lucent-stack"}, {"version", 1}, {"width", W},        {"height", H},
-          {"radius", R},              {"pitch_mm", 0.5}, {"lights", lights}};
+  return {{"format", "lucent-stack"}, {"version", 1},    {"width", W}, {"height", H}, {"radius", R},
+          {"pitch_mm", 0.5},          {"lights", lights}};
 }
 
 std::string write_manifest(const TempDir& d, const json& j) {
@@ -33,56 +32,54 @@ std::string write_manifest(const TempDir& d, const json& j) {
 }  // namespace
 
 TEST_CASE("malformed: acquisition stacks", "[malformed]") {
-  malformed::run(
-      kStack,
-      {
-          {"manifest of 100000 x 100000 points (was: no upper bound)",
-           [](const TempDir& d) { return write_manifest(d, manifest(100000, 100000, 1)); },
-           {"width: 100000x100000 is 10000000000 points, more than 2147483647"}},
-          {"manifest of 40000 x 40000 points, R = 1: 69 GB (was: no upper bound)",
-           [](const TempDir& d) { return write_manifest(d, manifest(40000, 40000, 1)); },
-           {"width, height, radius", "40000x40000-point sample with radius 1", "read limit"}},
-          {"manifest with radius 40000 (was: no upper bound)",
-           [](const TempDir& d) { return write_manifest(d, manifest(100, 100, 40000)); },
-           {"radius: must be an integer in 0..23169"}},
-          {"manifest of width 2147483647 (was: a false duplicate light, y * W + x overflowed)",
-           [](const TempDir& d) {
-             return write_manifest(d, manifest(2147483647, 2, 0,
-                                               {{{"file", "a.exr"}, {"x", 0}, {"y", 1}},
-                                                {{"file", "b.exr"}, {"x", 1}, {"y", 1}}}));
-           },
-           {"width: 2147483647x2 is 4294967294 points, more than 2147483647"}},
-          {"a folder given as the manifest (was: basic_filebuf::underflow naming nothing)",
-           [](const TempDir& d) {
-             std::filesystem::create_directory(d.file("stack"));
-             return d.file("stack");
-           },
-           {"is a folder"}},
-          {"a FIFO given as the manifest (was: blocked forever)",
-           [](const TempDir& d) { return forge::make_fifo(d.file("manifest.json")); },
-           {"FIFO"}},
-          {"a manifest larger than 1/64 of the read limit",
-           [](const TempDir& d) {
-             json j = manifest(2, 1, 0, {{{"file", "a.exr"}, {"x", 0}, {"y", 0}}});
-             j["device"] = std::string(4096, 'x');
-             return write_manifest(d, j);
-           },
-           {"allowed for a manifest.json file"},
-           "LUCENT_READ_LIMIT=64K"},
-          {"a light image whose header claims a 20000 x 20000 image",
-           [](const TempDir& d) {
-             forge::header_only_exr(d.file("a.exr"), 20000, 20000, {"R", "G", "B"}, {});
-             return write_manifest(d, manifest(20000, 20000, 0, {{{"file", "a.exr"}, {"x", 0}, {"y", 0}}}));
-           },
-           {"read limit"}},
-      });
+  malformed::run(kStack,
+                 {
+                     {"manifest of 100000 x 100000 points (was: no upper bound)",
+                      [](const TempDir& d) { return write_manifest(d, manifest(100000, 100000, 1)); },
+                      {"width: 100000x100000 is 10000000000 points, more than 2147483647"}},
+                     {"manifest of 40000 x 40000 points, R = 1: 69 GB (was: no upper bound)",
+                      [](const TempDir& d) { return write_manifest(d, manifest(40000, 40000, 1)); },
+                      {"width, height, radius", "40000x40000-point sample with radius 1", "read limit"}},
+                     {"manifest with radius 40000 (was: no upper bound)",
+                      [](const TempDir& d) { return write_manifest(d, manifest(100, 100, 40000)); },
+                      {"radius: must be an integer in 0..23169"}},
+                     {"manifest of width 2147483647 (was: a false duplicate light, y * W + x overflowed)",
+                      [](const TempDir& d) {
+                        return write_manifest(d, manifest(2147483647, 2, 0,
+                                                          {{{"file", "a.exr"}, {"x", 0}, {"y", 1}},
+                                                           {{"file", "b.exr"}, {"x", 1}, {"y", 1}}}));
+                      },
+                      {"width: 2147483647x2 is 4294967294 points, more than 2147483647"}},
+                     {"a folder given as the manifest (was: basic_filebuf::underflow naming nothing)",
+                      [](const TempDir& d) {
+                        std::filesystem::create_directory(d.file("stack"));
+                        return d.file("stack");
+                      },
+                      {"is a folder"}},
+                     {"a FIFO given as the manifest (was: blocked forever)",
+                      [](const TempDir& d) { return forge::make_fifo(d.file("manifest.json")); },
+                      {"FIFO"}},
+                     {"a manifest larger than 1/64 of the read limit",
+                      [](const TempDir& d) {
+                        json j = manifest(2, 1, 0, {{{"file", "a.exr"}, {"x", 0}, {"y", 0}}});
+                        j["device"] = std::string(4096, 'x');
+                        return write_manifest(d, j);
+                      },
+                      {"allowed for a manifest.json file"},
+                      "LUCENT_READ_LIMIT=64K"},
+                     {"a light image whose header claims a 20000 x 20000 image",
+                      [](const TempDir& d) {
+                        forge::header_only_exr(d.file("a.exr"), 20000, 20000, {"R", "G", "B"}, {});
+                        return write_manifest(d, manifest(20000, 20000, 0, {{{"file", "a.exr"}, {"x", 0}, {"y", 0}}}));
+                      },
+                      {"read limit"}},
+                 });
 }
 
 TEST_CASE("malformed: a light image whose header claims more than its file holds names the image", "[malformed]") {
   TempDir d;
   forge::header_only_exr(d.file("a.exr"), 3000, 3000, {"R", "G", "B"}, {});
-  forge::write_text(d.file("manifest.json"),
-                    manifest(3000, 3000, 0, {{{"file", "a.exr"}, {"x", 0}, {"y", 0}}}).dump());
+  forge::write_text(d.file("manifest.json"), manifest(3000, 3000, 0, {{{"file", "a.exr"}, {"x", 0}, {"y", 0}}}).dump());
   StackImportOptions o;
   o.allow_missing_lights = true;
   const std::string e = input_error([&] { import_stack(d.file("manifest.json"), nullptr, o); });

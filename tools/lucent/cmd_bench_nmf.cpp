@@ -48,8 +48,7 @@ void run_bench_nmf(const BenchNmfArgs& a) {
   Sample noise_sample;  // read and checked before the (long) peak measurement and fits
   if (!a.noise_sample.empty()) {
     noise_sample = read_atlas(a.noise_sample);
-    if (noise_sample.width() != s.width() || noise_sample.height() != s.height() ||
-        noise_sample.radius() != s.radius())
+    if (noise_sample.width() != s.width() || noise_sample.height() != s.height() || noise_sample.radius() != s.radius())
       throw InputError(a.noise_sample, "--noise-sample",
                        "is " + std::to_string(noise_sample.width()) + "x" + std::to_string(noise_sample.height()) +
                            " points, R = " + std::to_string(noise_sample.radius()) + ", but " + a.sample + " is " +

@@ -42,8 +42,8 @@ void check_match(const Sample& s, const Model& m, const std::string& sample_path
   // by the squared ratio. Both come from double attributes; allow float rounding of other tools.
   if (std::fabs(m.pitch_mm() - s.pitch_mm()) > 1e-6 * s.pitch_mm())
     throw InputError(model_path, "attribute lucent.pitch_mm",
-                     "model pitch " + fmt::format("{:g}", m.pitch_mm()) + " mm differs from " + sample_path +
-                         "'s " + fmt::format("{:g}", s.pitch_mm()) + " mm");
+                     "model pitch " + fmt::format("{:g}", m.pitch_mm()) + " mm differs from " + sample_path + "'s " +
+                         fmt::format("{:g}", s.pitch_mm()) + " mm");
 }
 
 void check_same_geometry(const Sample& s, const Sample& t, const std::string& s_path, const std::string& t_path) {

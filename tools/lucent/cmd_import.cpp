@@ -37,7 +37,8 @@ void run_import(const ImportArgs& a) {
   OutputSet out;
   out.input(a.manifest, "manifest");
   for (const auto& f : stack_files(a.manifest, opt))
-    if (f != a.manifest && std::filesystem::exists(f)) out.input(f, "light image");  // a missing one: import_stack says which light
+    if (f != a.manifest && std::filesystem::exists(f))
+      out.input(f, "light image");  // a missing one: import_stack says which light
   out.output(a.output, "-o");
   out.check();
   const std::string atlas_file = out.stage(a.output);
