@@ -13,10 +13,19 @@ endif()
 option(LUCENT_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(LUCENT_BUILD_TOOLS "Build the lucent command-line tool" ON)
 option(LUCENT_BUILD_BENCH "Build the host-side benchmark helpers" ON)
+option(LUCENT_BUILD_FUZZ "Build the libFuzzer targets of the readers (clang; scripts/fuzz.sh)" OFF)
 
 include(GNUInstallDirs)
 
 find_package(OpenCL REQUIRED)
+# Debian 12's libimath-dev ships ImathTargets.cmake with a target for the Python binding
+# (libPyImath, in python3-imath, which lucent does not use); finding Imath prints a "file does not
+# exist" notice about it on every machine without that package. Find Imath quietly once first: the
+# OpenEXR package's own find_dependency(Imath) then reuses its targets and prints nothing.
+set(LUCENT_SAVED_LOG_LEVEL "${CMAKE_MESSAGE_LOG_LEVEL}")
+set(CMAKE_MESSAGE_LOG_LEVEL NOTICE)
+find_package(Imath 3 CONFIG)
+set(CMAKE_MESSAGE_LOG_LEVEL "${LUCENT_SAVED_LOG_LEVEL}")
 find_package(OpenEXR 3 REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
@@ -79,6 +88,9 @@ endif()
 if(LUCENT_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(LUCENT_BUILD_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 # --- install + CMake package (find_package(Lucent) -> Lucent::lucent) --------------------------

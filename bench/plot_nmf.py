@@ -6,7 +6,11 @@ import argparse
 import json
 import os
 
-import matplotlib
+try:
+    import matplotlib
+except ImportError:  # not a lucent build dependency: say how to get it
+    raise SystemExit("plot_nmf.py needs matplotlib: `apt-get install python3-matplotlib` (for Debian's "
+                     "/usr/bin/python3) or `python3 -m pip install matplotlib` (any other python3)")
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402

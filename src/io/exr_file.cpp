@@ -27,6 +27,7 @@
 #include <cstring>
 #include <filesystem>
 #include <limits>
+#include <map>
 #include <set>
 #include <stdexcept>
 
@@ -110,6 +111,7 @@ class FdIStream : public Imf::IStream {
   void seekg(std::uint64_t pos) override { pos_ = pos; }
   void clear() override {}
   std::uint64_t size() const { return size_; }
+  int fd() const { return fd_; }
 
  private:
   int fd_;
@@ -381,12 +383,93 @@ void check_claimed_size(const std::string& path, const Imf::Header& h, std::int6
                        " for that: the file is truncated or its header is corrupt");
 }
 
+/// Bytes of the OpenEXR 3.1 attribute types of fixed size, as OpenEXR reads them (whatever the
+/// header's size field says).
+int fixed_attribute_size(const std::string& type) {
+  static const std::map<std::string, int> sizes{
+      {"box2i", 16},      {"box2f", 16},   {"compression", 1}, {"lineOrder", 1},  {"envmap", 1},
+      {"deepImageState", 1}, {"float", 4}, {"double", 8},      {"int", 4},        {"rational", 8},
+      {"v2i", 8},         {"v2f", 8},      {"v2d", 16},        {"v3i", 12},       {"v3f", 12},
+      {"v3d", 24},        {"m33f", 36},    {"m33d", 72},       {"m44f", 64},      {"m44d", 128},
+      {"chromaticities", 32}, {"keycode", 28}, {"timecode", 8}, {"tiledesc", 9}};
+  auto it = sizes.find(type);
+  return it == sizes.end() ? -1 : it->second;
+}
+
+/// OpenEXR allocates header attributes at the sizes the file claims before reading them (a
+/// 666-byte file claiming a 1.8 GB string attribute costs 1.8 GB), and reads some types by their
+/// content rather than by the size field. Walk the header(s) first, the way OpenEXR 3.1 reads
+/// them, and refuse a size field beyond the end of the file or different from what the content
+/// takes (OpenEXR's own writer never does that): then no later allocation can exceed the file.
+void check_attribute_sizes(const std::string& path, int fd, std::uint64_t file_bytes) {
+  std::uint64_t pos = 0;
+  auto read = [&](void* out, std::size_t n) {
+    if (pos + n > file_bytes || ::pread(fd, out, n, static_cast<off_t>(pos)) != static_cast<ssize_t>(n)) return false;
+    pos += n;
+    return true;
+  };
+  auto read_name = [&](std::string& out) {  // null-terminated, at most 255 characters
+    out.clear();
+    for (char c = 0; out.size() < 256;) {
+      if (!read(&c, 1)) return false;
+      if (c == '\0') return true;
+      out += c;
+    }
+    return false;
+  };
+  auto corrupt = [&](const std::string& name, const std::string& why) {
+    throw InputError(path, "attribute " + name, why + ": the header is corrupt");
+  };
+  std::int32_t magic = 0, version = 0;
+  if (!read(&magic, 4) || !read(&version, 4) || magic != 20000630) return;  // OpenEXR says what is wrong
+  const bool multipart = (version & 0x1000) != 0;
+  for (int part = 0; part < 100000; ++part) {
+    std::string name, type;
+    for (;;) {
+      if (!read_name(name)) return;  // truncated or odd: OpenEXR reports it
+      if (name.empty()) break;
+      std::int32_t bytes = 0;
+      if (!read_name(type) || !read(&bytes, 4)) return;
+      const std::uint64_t start = pos;
+      if (bytes < 0 || static_cast<std::uint64_t>(bytes) > file_bytes - pos)
+        corrupt(name, "its size field says " + std::to_string(bytes) + " bytes of " + type + ", but only " +
+                          std::to_string(file_bytes - pos) + " bytes follow in the file");
+      const int fixed = fixed_attribute_size(type);
+      if (fixed >= 0 && bytes != fixed)
+        corrupt(name, "a " + type + " attribute takes " + std::to_string(fixed) + " bytes, its size field says " +
+                          std::to_string(bytes));
+      if (type == "chlist") {  // read by content: channel entries up to an empty name
+        std::string channel;
+        char entry[16];
+        while (read_name(channel) && !channel.empty())
+          if (!read(entry, sizeof entry)) return;
+        if (pos - start != static_cast<std::uint64_t>(bytes))
+          corrupt(name, "the channel list takes " + std::to_string(pos - start) + " bytes, its size field says " +
+                            std::to_string(bytes));
+      } else if (type == "preview") {  // width, height, then 4 bytes per pixel
+        std::uint32_t wh[2] = {0, 0};
+        if (!read(wh, sizeof wh)) return;
+        if (8 + 4 * std::uint64_t(wh[0]) * wh[1] != static_cast<std::uint64_t>(bytes))
+          corrupt(name, "a " + std::to_string(wh[0]) + "x" + std::to_string(wh[1]) +
+                            " preview does not fit its size field of " + std::to_string(bytes) + " bytes");
+      }
+      pos = start + static_cast<std::uint64_t>(bytes);
+    }
+    if (!multipart) return;
+    // Multi-part files: headers follow one another; an empty header (a lone null) ends them.
+    char c = 0;
+    if (!read(&c, 1) || c == '\0') return;
+    --pos;
+  }
+}
+
 }  // namespace
 
 Reader::Reader(std::string path) : path_(std::move(path)), impl_(std::make_unique<Impl>()) {
   // Opened by us (a FIFO or folder is refused without blocking), read through a stream that
   // knows the file size.
   impl_->stream = std::make_unique<FdIStream>(path_, io::open_regular(path_, "an OpenEXR file"));
+  check_attribute_sizes(path_, impl_->stream->fd(), impl_->stream->size());
   try {
     impl_->file = std::make_unique<Imf::InputFile>(*impl_->stream);
   } catch (const std::exception& e) {

@@ -13,8 +13,10 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <functional>
 #include <stdexcept>
 #include <string>
@@ -92,6 +94,17 @@ inline void rewrite_exr(const std::string& path, const std::function<void(exr::I
   exr::Image img = r.read_image(names);
   change(img);
   exr::write_image(path, img);
+}
+
+/// Overwrites the size field of header attribute `name` (the int32 after "name\0type\0").
+inline void patch_attribute_size(const std::string& path, const std::string& name, std::int32_t size) {
+  std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  const std::size_t at = bytes.find(name + std::string(1, '\0'));
+  if (at == std::string::npos) throw std::runtime_error("no attribute " + name + " in " + path);
+  const std::size_t type_end = bytes.find('\0', at + name.size() + 1);
+  f.seekp(static_cast<std::streamoff>(type_end + 1));
+  f.write(reinterpret_cast<const char*>(&size), 4);
 }
 
 /// Cuts `path` down to `bytes`.

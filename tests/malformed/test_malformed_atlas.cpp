@@ -58,6 +58,13 @@ TEST_CASE("malformed: sample atlases", "[malformed]") {
            },
            {"16x16-point atlas with radius 4", "read limit of 64 KiB", "LUCENT_READ_LIMIT"},
            "LUCENT_READ_LIMIT=64K"},
+          {"a small atlas whose string attribute claims 1.8 GB (found by fuzz_atlas: OpenEXR allocated it)",
+           [](const TempDir& d) {
+             write_atlas(d.file("a.exr"), make_sample(2, 2, 1, 0.5));
+             forge::patch_attribute_size(d.file("a.exr"), "lucent.material", 0x6F690006);
+             return d.file("a.exr");
+           },
+           {"attribute lucent.material", "size field says 1869152262 bytes", "the header is corrupt"}},
           {"valid atlas truncated to a third",
            [](const TempDir& d) {
              const std::string f = d.file("a.exr");

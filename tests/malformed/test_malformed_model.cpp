@@ -50,7 +50,15 @@ TEST_CASE("malformed: model files", "[malformed]") {
                       [](const TempDir& d) { return model_file(d, {}, 16); },
                       {"4x3-point model with 16 terms", "read limit of 4 KiB"},
                       "LUCENT_READ_LIMIT=4K"},
-                     {"no lucent.knots (was: the file and attribute named twice)",
+                     {"a channel list whose size field disagrees with its content (found by fuzz_model: a 676-byte "
+           "file made OpenEXR ask for 1.9 GB)",
+           [](const TempDir& d) {
+             const std::string f = model_file(d);
+             forge::patch_attribute_size(f, "channels", 40);
+             return f;
+           },
+           {"attribute channels", "the channel list takes", "size field says 40"}},
+          {"no lucent.knots (was: the file and attribute named twice)",
                       [](const TempDir& d) {
                         const std::string f = model_file(d);
                         forge::rewrite_exr(f, [](exr::Image& img) { img.attributes.erase("lucent.knots"); });

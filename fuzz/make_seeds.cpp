@@ -1,0 +1,83 @@
+// Writes the seed corpus of the fuzz targets: for each reader, valid files of every kind it reads
+// (float/half atlases, ours/SubEdit/edited models, a stack manifest) and the bad inputs of the
+// malformed-input suite's makers (header-only claims, truncation, NaN, wrong attributes).
+// Usage: make_seeds OUT_DIR  ->  OUT_DIR/{atlas,model,manifest}/*
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <string>
+
+#include "io/io_support.hpp"
+#include "lucent/io.hpp"
+#include "lucent/model_io.hpp"
+#include "malformed/forge.hpp"
+
+using namespace lucent;
+namespace fs = std::filesystem;
+
+namespace {
+
+Model small_model(ModelKind kind, bool edited) {
+  Model m(kind, 4, 3, 1, 0.5, RadialKnots::for_window(4, 1), kind == ModelKind::Ours ? 2 : 0);
+  for (std::size_t n = 0; n < m.iso_values().size(); ++n) m.iso_values()[n] = 0.1f + 0.01f * float(n % 7);
+  for (int c = 0; c < kChannels; ++c) {
+    for (float& v : m.factors(c).F) v = 0.7f;
+    for (float& v : m.factors(c).H) v = 0.3f;
+    if (edited) {
+      m.edits.albedo_scale[c].assign(12, 0.8f);
+      m.edits.range_scale[c].assign(12, 1.5f);
+    }
+  }
+  return m;
+}
+
+void seeds_atlas(const fs::path& d) {
+  const Sample s = test::make_sample(4, 3, 1, 0.5);
+  write_atlas((d / "float.exr").string(), s);
+  write_atlas((d / "half.exr").string(), s, {PixelType::Half});
+  write_atlas((d / "r0.exr").string(), test::make_sample(3, 2, 0, 0.25));
+  write_atlas((d / "nan.exr").string(), s);
+  test::forge::rewrite_exr((d / "nan.exr").string(), [](exr::Image& img) { img.planes["G"][7] = std::nanf(""); });
+  test::forge::header_only_exr((d / "claims.exr").string(), 63, 63, {"R", "G", "B"},
+                               test::forge::atlas_header(21, 21, 1));
+  write_atlas((d / "truncated.exr").string(), s);
+  test::forge::truncate_file((d / "truncated.exr").string(), fs::file_size(d / "truncated.exr") / 2);
+}
+
+void seeds_model(const fs::path& d) {
+  write_model((d / "ours.exr").string(), small_model(ModelKind::Ours, false));
+  write_model((d / "subedit.exr").string(), small_model(ModelKind::SubEdit, false));
+  write_model((d / "edited.exr").string(), small_model(ModelKind::Ours, true));
+  test::forge::header_only_exr((d / "claims.exr").string(), 30, 30, test::forge::model_channels(4, 2),
+                               test::forge::model_header(30, 30, 1, 2, {0, 1, 2, 3}));
+}
+
+void seeds_manifest(const fs::path& d) {
+  // The stack of the fuzz target's folder (fuzz_manifest.cpp): 2 x 2, light_0000..0003.exr.
+  Sample s(2, 2, 1, 0.5);
+  for (float& v : s.data()) v = 0.1f;
+  const fs::path tmp = d / "stack.tmp";
+  write_stack(s, tmp.string());
+  fs::copy_file(tmp / "manifest.json", d / "manifest.json", fs::copy_options::overwrite_existing);
+  fs::remove_all(tmp);
+  std::ofstream(d / "missing.json") << R"({"format":"lucent-stack","version":1,"width":2,"height":2,"radius":1,)"
+                                       R"("pitch_mm":0.5,"scale":2,"lights":[{"file":"light_0000.exr","x":0,"y":0}]})";
+  std::ofstream(d / "typo.json") << R"({"format":"lucent-stack","version":1,"width":2,"height":1,"radius":0,)"
+                                    R"("pitch_mm":0.5,"Scale":1,"lights":[{"file":"light_0001.exr","x":1,"y":0},)"
+                                    R"({"file":"light_0002.exr","x":0,"y":0}]})";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::cerr << "usage: make_seeds OUT_DIR\n";
+    return 2;
+  }
+  const fs::path out(argv[1]);
+  for (const char* t : {"atlas", "model", "manifest"}) fs::create_directories(out / t);
+  seeds_atlas(out / "atlas");
+  seeds_model(out / "model");
+  seeds_manifest(out / "manifest");
+  return 0;
+}
