@@ -47,7 +47,7 @@ inline void default_limits() {
 /// Defines the libFuzzer entry point: writes the input to a file named `file` and runs `body`
 /// (a statement using `const std::string& path`), accepting only InputError.
 #define LUCENT_FUZZ_READER(file, body)                                                \
-  extern "C" int LLVMFuzzerInitialize(int*, char***) {                               \
+  extern "C" int LLVMFuzzerInitialize(int*, char***) {                                \
     lucent::fuzz::default_limits();                                                   \
     return 0;                                                                         \
   }                                                                                   \

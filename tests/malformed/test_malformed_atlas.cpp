@@ -107,3 +107,21 @@ TEST_CASE("malformed: atlas values the float32 fit cannot take are refused, nami
                      {"atlas filled with 3e38", filled(3e38f), {"R_d = 3e+38", "too large"}},
                  });
 }
+
+TEST_CASE("malformed: an atlas a command cannot use is named in its error", "[malformed]") {
+  TempDir d;
+  const std::string r0 = d.file("r0.exr"), a = d.file("a.exr"), b = d.file("b.exr");
+  write_atlas(r0, make_sample(4, 3, 0, 0.5));
+  write_atlas(a, make_sample(4, 3, 1, 0.5));
+  write_atlas(b, make_sample(5, 3, 1, 0.5));
+  // Was: "fitting needs a window radius of at least 1 pixel" naming no file.
+  auto r = run_cli("fit '" + r0 + "' --terms 1 -o '" + d.file("m.exr") + "'");
+  CHECK(r.code == 1);
+  CHECK_THAT(r.err, Catch::Contains(r0 + ": attribute lucent.radius: fitting needs a window radius of at least 1"));
+  // Was: "the two samples differ in size or window radius" naming neither.
+  r = run_cli("bench nmf --sample '" + a + "' --noise-sample '" + b + "' --terms 1 --iterations 1 --quick");
+  CHECK(r.code == 1);
+  CHECK_THAT(r.err, Catch::Contains(b) && Catch::Contains("5x3 points") && Catch::Contains(a) &&
+                        Catch::Contains("the noise floor needs the same geometry"));
+  CHECK(list_dir(d.path()) == std::vector<std::string>{"a.exr", "b.exr", "r0.exr"});
+}

@@ -51,14 +51,14 @@ TEST_CASE("malformed: model files", "[malformed]") {
                       {"4x3-point model with 16 terms", "read limit of 4 KiB"},
                       "LUCENT_READ_LIMIT=4K"},
                      {"a channel list whose size field disagrees with its content (found by fuzz_model: a 676-byte "
-           "file made OpenEXR ask for 1.9 GB)",
-           [](const TempDir& d) {
-             const std::string f = model_file(d);
-             forge::patch_attribute_size(f, "channels", 40);
-             return f;
-           },
-           {"attribute channels", "the channel list takes", "size field says 40"}},
-          {"no lucent.knots (was: the file and attribute named twice)",
+                      "file made OpenEXR ask for 1.9 GB)",
+                      [](const TempDir& d) {
+                        const std::string f = model_file(d);
+                        forge::patch_attribute_size(f, "channels", 40);
+                        return f;
+                      },
+                      {"attribute channels", "the channel list takes", "size field says 40"}},
+                     {"no lucent.knots (was: the file and attribute named twice)",
                       [](const TempDir& d) {
                         const std::string f = model_file(d);
                         forge::rewrite_exr(f, [](exr::Image& img) { img.attributes.erase("lucent.knots"); });
@@ -98,4 +98,15 @@ TEST_CASE("malformed: model files", "[malformed]") {
                       },
                       {"edit.range.G pixel (1, 1)", "outside [1/64, 64]"}},
                  });
+}
+
+TEST_CASE("malformed: eval refuses a model fitted at another pitch", "[malformed]") {
+  // Was: accepted; the model's R_d (1/mm^2 at its own pitch) compared with the sample's.
+  TempDir d;
+  const std::string m = model_file(d);  // pitch 0.5 mm
+  write_atlas(d.file("s.exr"), make_sample(4, 3, 1, 0.25));
+  const auto r = run_cli("eval '" + d.file("s.exr") + "' '" + m + "'");
+  CHECK(r.code == 1);
+  CHECK_THAT(r.err, Catch::Contains(m + ": attribute lucent.pitch_mm: model pitch 0.5 mm differs from") &&
+                        Catch::Contains("0.25 mm"));
 }
