@@ -31,6 +31,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "io/exr_header_check.hpp"
 #include "io/input_file.hpp"
 #include "io/limits.hpp"
 #include "io/temp_file.hpp"
@@ -306,172 +307,11 @@ struct Reader::Impl {
   int x0 = 0, y0 = 0;  // data window origin
 };
 
-namespace {
-
-/// Largest ratio of raw to stored pixel bytes that a compression can reach: upper bounds (a
-/// legitimate file never exceeds them), used only to refuse headers whose claimed image cannot
-/// be in a file of this size. deflate (ZIP, ZIPS) stops at ~1032:1; PXR24 first drops floats to
-/// 24 bits; OpenEXR's RLE codes at most 128 bytes in 2; PIZ's Huffman run codes need >= 10 bits
-/// per 256 values (~410:1, bounded here by 4096); B44A stores a flat 4x4 half block in 3 bytes;
-/// DWA (lossy, RLE + deflate of DCT coefficients) and anything newer get a bound of 2^20.
-double max_compression_ratio(Imf::Compression c) {
-  switch (c) {
-    case Imf::NO_COMPRESSION:
-      return 1;
-    case Imf::RLE_COMPRESSION:
-      return 64;
-    case Imf::ZIPS_COMPRESSION:
-    case Imf::ZIP_COMPRESSION:
-      return 1032;
-    case Imf::PXR24_COMPRESSION:
-      return 1376;
-    case Imf::PIZ_COMPRESSION:
-      return 4096;
-    case Imf::B44_COMPRESSION:
-      return 2.3;
-    case Imf::B44A_COMPRESSION:
-      return 11;
-    default:
-      return 1048576;
-  }
-}
-
-/// Scanlines per chunk of a scanline file (OpenEXR's numLinesInBuffer for each compression).
-int lines_per_chunk(Imf::Compression c) {
-  switch (c) {
-    case Imf::ZIP_COMPRESSION:
-    case Imf::PXR24_COMPRESSION:
-      return 16;
-    case Imf::PIZ_COMPRESSION:
-    case Imf::B44_COMPRESSION:
-    case Imf::B44A_COMPRESSION:
-    case Imf::DWAA_COMPRESSION:
-      return 32;
-    case Imf::DWAB_COMPRESSION:
-      return 256;
-    default:
-      return 1;
-  }
-}
-
-/// A header may claim any image size, and readers allocate for what it claims: refuse a claim
-/// that the file cannot hold, before anything is allocated. The bound: the raw pixel bytes over
-/// the largest compression ratio, plus 16 bytes per scanline chunk (its line-offset-table entry
-/// and its chunk header).
-void check_claimed_size(const std::string& path, const Imf::Header& h, std::int64_t W, std::int64_t H,
-                        std::uint64_t file_bytes) {
-  std::uint64_t raw = 0;
-  int channels = 0;
-  for (auto it = h.channels().begin(); it != h.channels().end(); ++it, ++channels) {
-    const Imf::Channel& ch = it.channel();
-    const std::int64_t xs = std::max(1, ch.xSampling), ys = std::max(1, ch.ySampling);
-    const std::uint64_t bytes = ch.type == Imf::HALF ? 2 : 4;
-    raw = io::sat_add(
-        raw, io::sat_mul(io::sat_mul(bytes, std::uint64_t((W + xs - 1) / xs)), std::uint64_t((H + ys - 1) / ys)));
-  }
-  const double ratio = max_compression_ratio(h.compression());
-  double need = static_cast<double>(raw) / ratio;
-  if (!h.hasTileDescription())
-    need += 16.0 * static_cast<double>((H + lines_per_chunk(h.compression()) - 1) / lines_per_chunk(h.compression()));
-  if (need <= static_cast<double>(file_bytes)) return;
-  throw InputError(path, "dataWindow",
-                   "the header claims a " + std::to_string(W) + "x" + std::to_string(H) + " image with " +
-                       std::to_string(channels) + " channel(s), " + io::bytes_text(raw) +
-                       " of pixels, but the file holds only " + std::to_string(file_bytes) + " bytes; " +
-                       compression_name(h.compression()) + " compression needs at least " +
-                       io::bytes_text(static_cast<std::uint64_t>(need)) +
-                       " for that: the file is truncated or its header is corrupt");
-}
-
-/// Bytes of the OpenEXR 3.1 attribute types of fixed size, as OpenEXR reads them (whatever the
-/// header's size field says).
-int fixed_attribute_size(const std::string& type) {
-  static const std::map<std::string, int> sizes{{"box2i", 16},    {"box2f", 16},   {"compression", 1},
-                                                {"lineOrder", 1}, {"envmap", 1},   {"deepImageState", 1},
-                                                {"float", 4},     {"double", 8},   {"int", 4},
-                                                {"rational", 8},  {"v2i", 8},      {"v2f", 8},
-                                                {"v2d", 16},      {"v3i", 12},     {"v3f", 12},
-                                                {"v3d", 24},      {"m33f", 36},    {"m33d", 72},
-                                                {"m44f", 64},     {"m44d", 128},   {"chromaticities", 32},
-                                                {"keycode", 28},  {"timecode", 8}, {"tiledesc", 9}};
-  auto it = sizes.find(type);
-  return it == sizes.end() ? -1 : it->second;
-}
-
-/// OpenEXR allocates header attributes at the sizes the file claims before reading them (a
-/// 666-byte file claiming a 1.8 GB string attribute costs 1.8 GB), and reads some types by their
-/// content rather than by the size field. Walk the header(s) first, the way OpenEXR 3.1 reads
-/// them, and refuse a size field beyond the end of the file or different from what the content
-/// takes (OpenEXR's own writer never does that): then no later allocation can exceed the file.
-void check_attribute_sizes(const std::string& path, int fd, std::uint64_t file_bytes) {
-  std::uint64_t pos = 0;
-  auto read = [&](void* out, std::size_t n) {
-    if (pos + n > file_bytes || ::pread(fd, out, n, static_cast<off_t>(pos)) != static_cast<ssize_t>(n)) return false;
-    pos += n;
-    return true;
-  };
-  auto read_name = [&](std::string& out) {  // null-terminated, at most 255 characters
-    out.clear();
-    for (char c = 0; out.size() < 256;) {
-      if (!read(&c, 1)) return false;
-      if (c == '\0') return true;
-      out += c;
-    }
-    return false;
-  };
-  auto corrupt = [&](const std::string& name, const std::string& why) {
-    throw InputError(path, "attribute " + name, why + ": the header is corrupt");
-  };
-  std::int32_t magic = 0, version = 0;
-  if (!read(&magic, 4) || !read(&version, 4) || magic != 20000630) return;  // OpenEXR says what is wrong
-  const bool multipart = (version & 0x1000) != 0;
-  for (int part = 0; part < 100000; ++part) {
-    std::string name, type;
-    for (;;) {
-      if (!read_name(name)) return;  // truncated or odd: OpenEXR reports it
-      if (name.empty()) break;
-      std::int32_t bytes = 0;
-      if (!read_name(type) || !read(&bytes, 4)) return;
-      const std::uint64_t start = pos;
-      if (bytes < 0 || static_cast<std::uint64_t>(bytes) > file_bytes - pos)
-        corrupt(name, "its size field says " + std::to_string(bytes) + " bytes of " + type + ", but only " +
-                          std::to_string(file_bytes - pos) + " bytes follow in the file");
-      const int fixed = fixed_attribute_size(type);
-      if (fixed >= 0 && bytes != fixed)
-        corrupt(name, "a " + type + " attribute takes " + std::to_string(fixed) + " bytes, its size field says " +
-                          std::to_string(bytes));
-      if (type == "chlist") {  // read by content: channel entries up to an empty name
-        std::string channel;
-        char entry[16];
-        while (read_name(channel) && !channel.empty())
-          if (!read(entry, sizeof entry)) return;
-        if (pos - start != static_cast<std::uint64_t>(bytes))
-          corrupt(name, "the channel list takes " + std::to_string(pos - start) + " bytes, its size field says " +
-                            std::to_string(bytes));
-      } else if (type == "preview") {  // width, height, then 4 bytes per pixel
-        std::uint32_t wh[2] = {0, 0};
-        if (!read(wh, sizeof wh)) return;
-        if (8 + 4 * std::uint64_t(wh[0]) * wh[1] != static_cast<std::uint64_t>(bytes))
-          corrupt(name, "a " + std::to_string(wh[0]) + "x" + std::to_string(wh[1]) +
-                            " preview does not fit its size field of " + std::to_string(bytes) + " bytes");
-      }
-      pos = start + static_cast<std::uint64_t>(bytes);
-    }
-    if (!multipart) return;
-    // Multi-part files: headers follow one another; an empty header (a lone null) ends them.
-    char c = 0;
-    if (!read(&c, 1) || c == '\0') return;
-    --pos;
-  }
-}
-
-}  // namespace
-
 Reader::Reader(std::string path) : path_(std::move(path)), impl_(std::make_unique<Impl>()) {
   // Opened by us (a FIFO or folder is refused without blocking), read through a stream that
   // knows the file size.
   impl_->stream = std::make_unique<FdIStream>(path_, io::open_regular(path_, "an OpenEXR file"));
-  check_attribute_sizes(path_, impl_->stream->fd(), impl_->stream->size());
+  check_header(path_, impl_->stream->fd(), impl_->stream->size());
   try {
     impl_->file = std::make_unique<Imf::InputFile>(*impl_->stream);
   } catch (const std::exception& e) {
@@ -482,7 +322,6 @@ Reader::Reader(std::string path) : path_(std::move(path)), impl_(std::make_uniqu
   const std::int64_t W = std::int64_t(dw.max.x) - dw.min.x + 1, H = std::int64_t(dw.max.y) - dw.min.y + 1;
   if (W <= 0 || H <= 0 || W > std::numeric_limits<int>::max() || H > std::numeric_limits<int>::max())
     throw InputError(path_, "dataWindow", "impossible image size " + std::to_string(W) + "x" + std::to_string(H));
-  check_claimed_size(path_, h, W, H, impl_->stream->size());
   impl_->x0 = dw.min.x;
   impl_->y0 = dw.min.y;
   header_.width = static_cast<int>(W);

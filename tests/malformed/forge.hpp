@@ -10,6 +10,7 @@
 #include <ImfIntAttribute.h>
 #include <ImfOutputFile.h>
 #include <ImfStringAttribute.h>
+#include <ImfTiledOutputFile.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -28,10 +29,12 @@
 namespace lucent::test::forge {
 
 /// An EXR file of only a header and OpenEXR's line-offset table: it claims a W x H image of
-/// `channels` (float, ZIP) with `attributes`, and holds none of its pixels.
+/// `channels` (float, ZIP) with `attributes`, and holds none of its pixels (tiled with
+/// `tile` x `tile` tiles when `tile` > 0).
 inline void header_only_exr(const std::string& path, int W, int H, const std::vector<std::string>& channels,
-                            const Attributes& attributes) {
+                            const Attributes& attributes, int tile = 0) {
   Imf::Header h(W, H);
+  if (tile > 0) h.setTileDescription(Imf::TileDescription(unsigned(tile), unsigned(tile)));
   h.compression() = Imf::ZIP_COMPRESSION;
   for (const auto& c : channels) h.channels().insert(c, Imf::Channel(Imf::FLOAT));
   for (const auto& [name, v] : attributes) {
@@ -45,6 +48,10 @@ inline void header_only_exr(const std::string& path, int W, int H, const std::ve
       h.insert(name, Imf::DoubleAttribute(*d));
     else
       h.insert(name, Imf::FloatVectorAttribute(std::get<std::vector<float>>(v)));
+  }
+  if (tile > 0) {
+    Imf::TiledOutputFile f(path.c_str(), h);  // a tiled file (`tile` x `tile` tiles), no tiles written
+    return;
   }
   Imf::OutputFile f(path.c_str(), h);  // no pixels written: the destructor writes the table only
 }

@@ -65,6 +65,18 @@ TEST_CASE("malformed: sample atlases", "[malformed]") {
              return d.file("a.exr");
            },
            {"attribute lucent.material", "size field says 1869152262 bytes", "the header is corrupt"}},
+          {"a 3 x 3-pixel tiled header with 8192 x 8192 tiles (OpenEXR sizes its tile buffer from it)",
+           [](const TempDir& d) {
+             forge::header_only_exr(d.file("a.exr"), 3, 3, {"R", "G", "B"}, forge::atlas_header(1, 1, 1), 8192);
+             return d.file("a.exr");
+           },
+           {"claims a 3x3 image", "the file is truncated or its header is corrupt"}},
+          {"a 16777216 x 1 scanline header (OpenEXR sizes its line buffer from the width)",
+           [](const TempDir& d) {
+             forge::header_only_exr(d.file("a.exr"), 16777216, 1, {"R", "G", "B"}, forge::atlas_header(1, 1, 1));
+             return d.file("a.exr");
+           },
+           {"claims a 16777216x1 image", "the file is truncated or its header is corrupt"}},
           {"valid atlas truncated to a third",
            [](const TempDir& d) {
              const std::string f = d.file("a.exr");
