@@ -52,7 +52,7 @@ int lines_per_chunk(int c) {
 
 /// What one part's header claims.
 struct Part {
-  bool has_window = false, tiled = false;
+  bool has_window = false, tiled = false, deep = false;
   std::int32_t window[4] = {0, 0, 0, 0};  // xmin, ymin, xmax, ymax
   std::uint32_t tile[2] = {0, 0};  // tile width and height of a tiled part
   int compression = 0;
@@ -138,6 +138,10 @@ class Walker {
         if (read(&c, 1)) part.compression = c;
       }
       if (name == "tiles" && type == "tiledesc") part.tiled = read(part.tile, 8);
+      if (name == "type" && type == "string" && bytes >= 4) {  // "deepscanline", "deeptile": no fixed size
+        char kind[4] = {};
+        part.deep = read(kind, 4) && std::string(kind, 4) == "deep";
+      }
       pos_ = start + static_cast<std::uint64_t>(bytes);
     }
   }
@@ -161,7 +165,7 @@ class Walker {
 
   /// Adds what `part` claims to the bytes the file must hold.
   void claim(const Part& part, std::uint64_t& need, std::uint64_t& raw) {
-    if (!part.has_window) return;
+    if (!part.has_window || part.deep) return;  // deep data has no size per pixel (lucent reads none)
     const std::int64_t W = std::int64_t(part.window[2]) - part.window[0] + 1,
                        H = std::int64_t(part.window[3]) - part.window[1] + 1;
     if (W <= 0 || H <= 0) return;  // OpenEXR refuses it with its own message
