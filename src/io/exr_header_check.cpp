@@ -18,12 +18,30 @@ namespace {
 /// Bytes of the OpenEXR 3.1 attribute types of fixed size, as OpenEXR reads them (whatever the
 /// header's size field says).
 int fixed_attribute_size(const std::string& type) {
-  static const std::map<std::string, int> sizes{
-      {"box2i", 16},    {"box2f", 16},          {"compression", 1}, {"lineOrder", 1}, {"envmap", 1},
-      {"float", 4},     {"deepImageState", 1},  {"double", 8},      {"int", 4},       {"rational", 8},
-      {"v2i", 8},       {"v2f", 8},             {"v2d", 16},        {"v3i", 12},      {"v3f", 12},
-      {"v3d", 24},      {"m33f", 36},           {"m33d", 72},       {"m44f", 64},     {"m44d", 128},
-      {"keycode", 28},  {"chromaticities", 32}, {"timecode", 8},    {"tiledesc", 9}};
+  static const std::map<std::string, int> sizes{{"box2i", 16},
+                                                {"box2f", 16},
+                                                {"compression", 1},
+                                                {"lineOrder", 1},
+                                                {"envmap", 1},
+                                                {"float", 4},
+                                                {"deepImageState", 1},
+                                                {"double", 8},
+                                                {"int", 4},
+                                                {"rational", 8},
+                                                {"v2i", 8},
+                                                {"v2f", 8},
+                                                {"v2d", 16},
+                                                {"v3i", 12},
+                                                {"v3f", 12},
+                                                {"v3d", 24},
+                                                {"m33f", 36},
+                                                {"m33d", 72},
+                                                {"m44f", 64},
+                                                {"m44d", 128},
+                                                {"keycode", 28},
+                                                {"chromaticities", 32},
+                                                {"timecode", 8},
+                                                {"tiledesc", 9}};
   auto it = sizes.find(type);
   return it == sizes.end() ? -1 : it->second;
 }
@@ -54,7 +72,7 @@ int lines_per_chunk(int c) {
 struct Part {
   bool has_window = false, tiled = false, deep = false;
   std::int32_t window[4] = {0, 0, 0, 0};  // xmin, ymin, xmax, ymax
-  std::uint32_t tile[2] = {0, 0};  // tile width and height of a tiled part
+  std::uint32_t tile[2] = {0, 0};         // tile width and height of a tiled part
   int compression = 0;
   struct Channel {
     int type = 1, xs = 1, ys = 1;
