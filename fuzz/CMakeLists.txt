@@ -30,6 +30,7 @@ endfunction()
 lucent_fuzz_target(fuzz_atlas)
 lucent_fuzz_target(fuzz_model)
 lucent_fuzz_target(fuzz_manifest)
+lucent_fuzz_target(fuzz_png)
 
 add_executable(lucent_fuzz_seeds make_seeds.cpp)
 target_link_libraries(lucent_fuzz_seeds PRIVATE lucent_fuzz_readers)

@@ -1,13 +1,14 @@
 // Writes the seed corpus of the fuzz targets: for each reader, valid files of every kind it reads
 // (float/half atlases, ours/SubEdit/edited models, a stack manifest) and the bad inputs of the
 // malformed-input suite's makers (header-only claims, truncation, NaN, wrong attributes).
-// Usage: make_seeds OUT_DIR  ->  OUT_DIR/{atlas,model,manifest}/*
+// Usage: make_seeds OUT_DIR  ->  OUT_DIR/{atlas,model,manifest,png}/*
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <string>
 
 #include "io/io_support.hpp"
+#include "lucent/image.hpp"
 #include "lucent/io.hpp"
 #include "lucent/model_io.hpp"
 #include "malformed/forge.hpp"
@@ -67,6 +68,14 @@ void seeds_manifest(const fs::path& d) {
                                     R"({"file":"light_0002.exr","x":0,"y":0}]})";
 }
 
+void seeds_png(const fs::path& d) {
+  Image rgb(5, 4, 3, 0.25f), gray(3, 3, 1, 0.5f), rgba(4, 2, 4, 0.75f);
+  write_png((d / "rgb8.png").string(), rgb);
+  write_png((d / "gray16.png").string(), gray, {16, false});
+  write_png((d / "rgba.png").string(), rgba);
+  test::forge::png_claiming((d / "claims.png").string(), 4096, 4096);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -75,9 +84,10 @@ int main(int argc, char** argv) {
     return 2;
   }
   const fs::path out(argv[1]);
-  for (const char* t : {"atlas", "model", "manifest"}) fs::create_directories(out / t);
+  for (const char* t : {"atlas", "model", "manifest", "png"}) fs::create_directories(out / t);
   seeds_atlas(out / "atlas");
   seeds_model(out / "model");
   seeds_manifest(out / "manifest");
+  seeds_png(out / "png");
   return 0;
 }

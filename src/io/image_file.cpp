@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "io/exr_file.hpp"
+#include "io/limits.hpp"
 #include "io/temp_file.hpp"
 #include "lucent/error.hpp"
 #include "lucent/image.hpp"
@@ -184,6 +185,18 @@ Image read_png(const std::string& path, const PngReadOptions& options) {
   if (h.channels < 1 || h.channels > 4 || (h.bits != 8 && h.bits != 16))
     throw InputError(path, "header", "unsupported PNG layout after expansion");
   const std::size_t stride = static_cast<std::size_t>(h.width) * h.channels * (h.bits / 8);
+  // What the header claims must fit in the file (zlib stops at ~1032:1, plus a filter byte per
+  // row) and in the read limit (the decoded rows and the float image), before allocating it.
+  const std::uint64_t raw = io::sat_mul(stride + 1, h.height);
+  if (static_cast<double>(raw) / 1032.0 > static_cast<double>(bytes.size()))
+    throw InputError(path, "header",
+                     "claims " + std::to_string(h.width) + "x" + std::to_string(h.height) + " pixels (" +
+                         io::bytes_text(raw) + " of rows), but the file holds only " + std::to_string(bytes.size()) +
+                         " bytes: it is truncated or its header is corrupt");
+  io::check_memory_claim(path, "header",
+                         "a " + std::to_string(h.width) + "x" + std::to_string(h.height) + " PNG picture",
+                         io::sat_add(raw, io::sat_mul(io::sat_mul(std::uint64_t(h.width) * h.height, h.channels), 4)),
+                         io::effective_limit(0));
   std::vector<unsigned char> pixels(stride * h.height);
   if (!png_rows(&io, &h, pixels.data(), stride))
     throw InputError(path, "pixel data", std::string("corrupt PNG: ") + io.message);
@@ -231,6 +244,12 @@ Image read_exr_image(const std::string& path, Attributes* attributes, std::vecto
   std::vector<std::string> names = rgb ? std::vector<std::string>{"R", "G", "B"} : std::vector<std::string>{"Y"};
   if (alpha) names.push_back("A");
   r.require_channels(names);
+  // The float image and the planes it is read through, against the read limit.
+  io::check_memory_claim(path, "header",
+                         "a " + std::to_string(r.width()) + "x" + std::to_string(r.height()) + " EXR picture",
+                         io::sat_mul(io::sat_mul(std::uint64_t(r.width()) * std::uint64_t(r.height()), names.size()),
+                                     2 * sizeof(float)),
+                         io::effective_limit(0));
   Image out(r.width(), r.height(), static_cast<int>(names.size()));
   std::vector<std::vector<float>> planes;
   r.read_rows(0, r.height(), names, planes);

@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "io/exr_file.hpp"
+#include "lucent/image.hpp"
 #include "lucent/io.hpp"
 
 namespace lucent::test::forge {
@@ -112,6 +113,27 @@ inline void patch_attribute_size(const std::string& path, const std::string& nam
   const std::size_t type_end = bytes.find('\0', at + name.size() + 1);
   f.seekp(static_cast<std::streamoff>(type_end + 1));
   f.write(reinterpret_cast<const char*>(&size), 4);
+}
+
+/// A valid 2 x 2 PNG whose IHDR chunk then claims `width` x `height` (CRC recomputed, so libpng
+/// accepts the header): the file holds almost none of the pixels it claims.
+inline void png_claiming(const std::string& path, std::uint32_t width, std::uint32_t height) {
+  write_png(path, Image(2, 2, 3, 0.5f));
+  std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+  std::string b((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  auto put32 = [&](std::size_t at, std::uint32_t v) {
+    for (int k = 0; k < 4; ++k) b[at + k] = static_cast<char>((v >> (24 - 8 * k)) & 0xff);
+  };
+  put32(16, width);  // 8-byte signature, IHDR length (4), "IHDR" (4), then width, height
+  put32(20, height);
+  std::uint32_t crc = 0xffffffffu;  // CRC-32 of "IHDR" + its 13 data bytes
+  for (std::size_t i = 12; i < 12 + 4 + 13; ++i) {
+    crc ^= static_cast<unsigned char>(b[i]);
+    for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xedb88320u & (0u - (crc & 1u)));
+  }
+  put32(29, crc ^ 0xffffffffu);
+  f.seekp(0);
+  f.write(b.data(), static_cast<std::streamsize>(b.size()));
 }
 
 /// Cuts `path` down to `bytes`.
