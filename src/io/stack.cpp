@@ -89,6 +89,8 @@ json load_json(const std::string& path, std::uint64_t max_bytes) {
     return json::parse(text);
   } catch (const json::parse_error& e) {
     throw InputError(path, "byte " + std::to_string(e.byte), std::string("not valid JSON (") + e.what() + ")");
+  } catch (const json::exception& e) {  // e.g. out_of_range: a number too large for a double (found by fuzz_manifest)
+    throw InputError(path, "", std::string("not valid JSON (") + e.what() + ")");
   }
 }
 

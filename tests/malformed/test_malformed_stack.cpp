@@ -50,7 +50,13 @@ TEST_CASE("malformed: acquisition stacks", "[malformed]") {
                                                            {{"file", "b.exr"}, {"x", 1}, {"y", 1}}}));
                       },
                       {"width: 2147483647x2 is 4294967294 points, more than 2147483647"}},
-                     {"a folder given as the manifest (was: basic_filebuf::underflow naming nothing)",
+                     {"a number too large for a double (found by fuzz_manifest: nlohmann's out_of_range escaped)",
+           [](const TempDir& d) {
+             forge::write_text(d.file("manifest.json"), R"({"format":"lucent-stack","version":1,"width":443e4443})");
+             return d.file("manifest.json");
+           },
+           {"not valid JSON", "number overflow"}},
+          {"a folder given as the manifest (was: basic_filebuf::underflow naming nothing)",
                       [](const TempDir& d) {
                         std::filesystem::create_directory(d.file("stack"));
                         return d.file("stack");
