@@ -49,6 +49,7 @@ Attributes model_attributes(const Model& m) {
                {"lucent.fit.tolerance", f.tolerance},
                {"lucent.fit.seconds", f.seconds},
                {"lucent.error.valid", int(e.valid ? 1 : 0)}};
+  if (!m.edit_recipe.empty()) a["lucent.edit.recipe"] = m.edit_recipe;  // docs/editing.md
   for (int c = 0; c < kChannels; ++c) {
     a[std::string("lucent.fit.iterations.") + kRGB[c]] = f.iterations[c];
     a[std::string("lucent.fit.objective.") + kRGB[c]] = f.objective[c];
@@ -222,6 +223,7 @@ Model read_model(const std::string& path, std::uint64_t max_bytes) {
     }
   }
   read_fit_facts(r, m.fit);
+  m.edit_recipe = r.string_attr("lucent.edit.recipe", "");
   m.validate(path);
   return m;
 }
