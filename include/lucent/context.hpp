@@ -26,6 +26,8 @@ struct DeviceInfo {
   std::uint64_t local_mem_bytes = 0;
   std::size_t max_work_group_size = 0;
   bool fp64 = false;             ///< cl_khr_fp64 (or CL_DEVICE_DOUBLE_FP_CONFIG non-zero)
+  unsigned preferred_vector_width_float = 1;  ///< CL_DEVICE_PREFERRED_VECTOR_WIDTH_FLOAT
+  unsigned native_vector_width_float = 1;     ///< CL_DEVICE_NATIVE_VECTOR_WIDTH_FLOAT
 };
 
 /// Every device of every platform. Throws ClError only for a broken ICD loader; an

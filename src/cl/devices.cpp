@@ -77,6 +77,8 @@ DeviceInfo describe(cl_platform_id p, cl_device_id d, int pi, int di) {
   info.global_mem_bytes = device_val<cl_ulong>(d, CL_DEVICE_GLOBAL_MEM_SIZE);
   info.local_mem_bytes = device_val<cl_ulong>(d, CL_DEVICE_LOCAL_MEM_SIZE);
   info.max_work_group_size = device_val<std::size_t>(d, CL_DEVICE_MAX_WORK_GROUP_SIZE);
+  info.preferred_vector_width_float = device_val<cl_uint>(d, CL_DEVICE_PREFERRED_VECTOR_WIDTH_FLOAT);
+  info.native_vector_width_float = device_val<cl_uint>(d, CL_DEVICE_NATIVE_VECTOR_WIDTH_FLOAT);
   const std::string ext = device_str(d, CL_DEVICE_EXTENSIONS);
   info.fp64 = ext.find("cl_khr_fp64") != std::string::npos ||
               device_val<cl_device_fp_config>(d, 0x1032 /* CL_DEVICE_DOUBLE_FP_CONFIG */) != 0;

@@ -16,7 +16,8 @@ NmfBenchmark time_nmf(const Context& ctx, const Sample& sample, int terms, int i
   if (iterations < 1) throw InputError("", "--timing-iterations", "need at least one timed iteration");
   check_fittable(sample);
   const RadialKnots knots = RadialKnots::for_window(8, std::max(sample.radius(), 1));
-  const fit::NmfLayout lay(sample.width(), sample.height(), sample.radius(), terms);
+  const fit::NmfLayout lay =
+      fit::nmf_layout(sample.width(), sample.height(), sample.radius(), terms, fit::nmf_tuning(ctx));
   std::vector<float> P = fit::symmetric_profiles(sample, 0, lay);
   std::vector<float> iso = fit::fit_isotropic(lay, P, knots);
   fit::clean_knots(iso, knots.size());

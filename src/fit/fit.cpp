@@ -117,7 +117,8 @@ Model fit_model(const Context& ctx, const Sample& sample, const FitOptions& o, c
   const auto start = std::chrono::steady_clock::now();
   Model m(ModelKind::Ours, sample.width(), sample.height(), sample.radius(), sample.pitch_mm(),
           RadialKnots::for_window(o.knots, std::max(sample.radius(), 1)), o.terms);
-  const fit::NmfLayout lay(sample.width(), sample.height(), sample.radius(), o.terms);
+  const fit::NmfLayout lay =
+      fit::nmf_layout(sample.width(), sample.height(), sample.radius(), o.terms, fit::nmf_tuning(ctx));
   fit::NmfSolver solver(ctx, lay, m.knot_count());
   solver.set_loss(o.loss, o.sparsity);
   for (int c = 0; c < kChannels; ++c) {

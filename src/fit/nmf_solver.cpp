@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <string>
 
@@ -13,30 +15,53 @@
 namespace lucent::fit {
 
 namespace {
-// Work-groups of 16 x 1 points: neighbours along a row share almost all of their window's F
-// and H rows in cache.
-constexpr std::size_t kLocalX = 16, kLocalY = 1;
 
-std::string build_options(const NmfLayout& lay, int S) {
-  return "-DTV=" + std::to_string(lay.TV) + " -DNV=" + std::to_string(lay.TP / lay.TV) +
-         " -DPY=" + std::to_string(lay.PY) + " -DS=" + std::to_string(S);
+std::string build_options(const NmfLayout& lay, double floor) {
+  char f[32];
+  std::snprintf(f, sizeof f, "%.9gf", floor);
+  return "-DVW=" + std::to_string(lay.VW) + " -DTERMS=" + std::to_string(lay.T) + " -DFLOOR=" + f +
+         " -DGPLANE=" + std::to_string(lay.grid_plane());
+}
+
+bool valid_width(int v) {
+  return v == 1 || v == 2 || v == 4 || v == 8 || v == 16;
 }
 
 }  // namespace
 
-NmfSolver::NmfSolver(const Context& ctx, const NmfLayout& layout, int knots)
-    : rt_(*ctx.runtime()), lay_(layout), S_(knots) {
+NmfTuning nmf_tuning(const Context& ctx) {
+  const DeviceInfo& d = ctx.device();
+  NmfTuning t;
+  if (d.type == "gpu") {
+    // One point per work-item; a warp's 32 points form one entry block (coalesced loads of P).
+    t.vector_width = 1;
+    t.entry_block = 32;
+    t.local_x = 32;
+    t.local_y = 4;
+  } else {
+    // Lanes = points: the native float vector width (docs/fitting.md measures 4 / 8 / 16).
+    const unsigned w = std::max(d.native_vector_width_float, d.preferred_vector_width_float);
+    t.vector_width = valid_width(int(w)) ? int(w) : 8;
+  }
+  if (const char* env = std::getenv("LUCENT_NMF_VW"); env && *env) {
+    const int v = std::atoi(env);
+    if (!valid_width(v))
+      throw InputError("", "LUCENT_NMF_VW", std::string("must be 1, 2, 4, 8 or 16, got '") + env + "'");
+    t.vector_width = v;
+    if (t.entry_block > 0 && t.entry_block % v) t.entry_block = 32;
+  }
+  return t;
+}
+
+NmfSolver::NmfSolver(const Context& ctx, const NmfLayout& layout, int knots, double floor, const NmfTuning* tuning)
+    : rt_(*ctx.runtime()), lay_(layout), tune_(tuning ? *tuning : nmf_tuning(ctx)), S_(knots) {
   if (lay_.T < 1) throw Error("NmfSolver: T must be >= 1");
   if (S_ < 2) throw Error("NmfSolver: need at least 2 knots");
-  const std::string opts = build_options(lay_, S_);
-  k_obj_ = rt_.kernel("nmf.cl", "nmf_objective", opts);
-  k_h_ = rt_.kernel("nmf.cl", "nmf_update", opts);
-  k_f_ = rt_.kernel("nmf.cl", "nmf_update", opts);
-  off_ = rt_.upload(lay_.grid_offsets(), CL_MEM_READ_ONLY);
-  global_ = cl::Range(std::size_t(lay_.W), std::size_t((lay_.H + lay_.PY - 1) / lay_.PY));
-  global_obj_ = cl::Range(std::size_t(lay_.W), std::size_t(lay_.H));
-  local_ = cl::Range(kLocalX, kLocalY);
-  groups_ = cl::round_up(global_obj_.x, kLocalX) / kLocalX * (cl::round_up(global_obj_.y, kLocalY) / kLocalY);
+  if (!valid_width(lay_.VW)) throw Error("NmfSolver: vector width must be 1, 2, 4, 8 or 16");
+  k_ = rt_.kernel("nmf.cl", "nmf_update", build_options(lay_, floor));
+  global_ = cl::Range(std::size_t((lay_.W + lay_.VW - 1) / lay_.VW), std::size_t(lay_.H));
+  local_ = cl::Range(std::size_t(tune_.local_x), std::size_t(tune_.local_y));
+  groups_ = cl::round_up(global_.x, local_.x) / local_.x * (cl::round_up(global_.y, local_.y) / local_.y);
   partial_ = rt_.alloc(groups_ * sizeof(float));
   F_ = rt_.alloc(lay_.factor_floats() * sizeof(float));
   H_ = rt_.alloc(lay_.factor_floats() * sizeof(float));
@@ -53,22 +78,23 @@ void NmfSolver::set_profiles(const std::vector<float>& P) {
 void NmfSolver::set_isotropic(const std::vector<float>& iso, const RadialKnots& knots) {
   if (knots.size() != S_ || iso.size() != std::size_t(lay_.points()) * S_)
     throw Error("NmfSolver::set_isotropic: knots do not match the layout");
-  // Hat weights per offset, after `guard` zero entries (chunks of the blocked points start early).
-  std::vector<cl_float> hat((std::size_t(lay_.guard) + lay_.K8 + lay_.guard) * 4, 0.0f);
+  // Hat weights per window offset: (w0, w1, s) with G = w0 v[s] + w1 v[s + 1].
+  std::vector<cl_float> hat(std::size_t(lay_.K()) * 4, 0.0f);
   const Window win = lay_.window();
   for (int k = 0; k < lay_.K(); ++k) {
     const RadialKnots::Hat h = knots.hat(std::hypot(double(win.dx(k)), double(win.dy(k))));
-    float* e = hat.data() + (std::size_t(lay_.guard) + k) * 4;
-    e[0] = h.w0;
-    e[1] = h.w1;
-    e[2] = static_cast<float>(h.s);
+    hat[std::size_t(k) * 4] = h.w0;
+    hat[std::size_t(k) * 4 + 1] = h.w1;
+    hat[std::size_t(k) * 4 + 2] = static_cast<float>(h.s);
   }
   hat_ = rt_.upload(hat, CL_MEM_READ_ONLY);
-  iso_ = rt_.upload(iso, CL_MEM_READ_ONLY);
-  // The F update forms G from the point's own knots; the H update reads G of the neighbours from
-  // this exit-major array (a gather of their knots would be much slower).
-  Gt_ = cl::Buffer();
-  Gt_ = rt_.upload(isotropic_entries(lay_, iso, knots, true), CL_MEM_READ_ONLY);
+  // Knot planes on the zero-bordered grid (the H update reads the knots of neighbours).
+  std::vector<float> grid(lay_.knot_floats(S_), 0.0f);
+  for (int s = 0; s < S_; ++s)
+    for (int y = 0; y < lay_.H; ++y)
+      for (int x = 0; x < lay_.W; ++x)
+        grid[std::size_t(s) * lay_.grid_plane() + lay_.grid(x, y)] = iso[(std::size_t(y) * lay_.W + x) * S_ + s];
+  knots_ = rt_.upload(grid, CL_MEM_READ_ONLY);
 }
 
 void NmfSolver::set_loss(NmfLoss loss, double c_sparse) {
@@ -90,57 +116,75 @@ void NmfSolver::get_factors(std::vector<float>& F, std::vector<float>& H) {
   rt_.read(H_, H);
 }
 
-void NmfSolver::set_common(cl::Kernel& k, bool exit_major) const {
-  k.arg(0, P_).arg(1, Gt_).arg(2, iso_).arg(3, hat_).arg(4, off_);
-  const int args[7] = {lay_.W, lay_.H, lay_.R, lay_.Wp, lay_.top, lay_.K8, lay_.guard};
-  for (unsigned a = 0; a < 7; ++a) k.arg(5 + a, args[a]);
-  k.arg(12, c_sparse_).arg(13, cl_int(loss_ == NmfLoss::GKL ? 1 : 0)).arg(14, cl_int(exit_major ? 0 : 1));
+void NmfSolver::set_factors(const Factors& f) {
+  if (f.T != lay_.T || f.N != lay_.points()) throw Error("NmfSolver::set_factors: factors do not match the layout");
+  std::vector<float> F(lay_.factor_floats(), 0.0f), H(lay_.factor_floats(), 0.0f);
+  for (int t = 0; t < lay_.T; ++t)
+    for (int y = 0; y < lay_.H; ++y)
+      for (int x = 0; x < lay_.W; ++x) {
+        F[lay_.factor(t, x, y)] = f.f(y * lay_.W + x, t);
+        H[lay_.factor(t, x, y)] = f.h(t, y * lay_.W + x);
+      }
+  set_factors(F, H);
 }
 
-double NmfSolver::sum_partials(std::size_t groups) {
+void NmfSolver::get_factors(Factors& f) {
+  std::vector<float> F, H;
+  get_factors(F, H);
+  f = Factors(lay_.T, lay_.points());
+  for (int t = 0; t < lay_.T; ++t)
+    for (int y = 0; y < lay_.H; ++y)
+      for (int x = 0; x < lay_.W; ++x) {
+        f.f(y * lay_.W + x, t) = F[lay_.factor(t, x, y)];
+        f.h(t, y * lay_.W + x) = H[lay_.factor(t, x, y)];
+      }
+}
+
+double NmfSolver::sum_partials() {
   // Second pass of the reduction: a few hundred group sums, added in double on the host.
-  std::vector<float> p(groups);
+  std::vector<float> p(groups_);
   rt_.read(partial_, p);
   double s = 0;
   for (float v : p) s += v;
   return s;
 }
 
-double NmfSolver::run_objective(bool write_fh) {
+double NmfSolver::launch(bool update_h, int mode, bool with_objective, bool write_fh, double* seconds) {
+  if (P_.bytes() == 0 || knots_.bytes() == 0) throw Error("NmfSolver: set the profiles and the knots first");
   if (write_fh && fh_.bytes() == 0) fh_ = rt_.alloc(lay_.entry_floats() * sizeof(float));
   if (write_fh) rt_.fill_zero(fh_);
-  cl::Kernel& k = k_obj_;
-  set_common(k, false);
-  k.arg(15, F_).arg(16, H_).arg(17, write_fh ? fh_ : partial_).arg(18, int(write_fh ? 1 : 0)).arg(19, partial_);
-  k.local(20, kLocalX * kLocalY * sizeof(float));
-  rt_.launch(k, global_obj_, local_);
-  return sum_partials(groups_);
+  cl::Kernel& k = k_;
+  // H update: own rows H, neighbour rows F, G from the knots of the entry point j + d.
+  const cl::Buffer& Y = update_h ? F_ : H_;
+  k.arg(0, P_).arg(1, knots_).arg(2, hat_).arg(3, update_h ? H_ : F_).arg(4, Y).arg(5, Y);
+  const int geo[8] = {lay_.W, lay_.H, lay_.R, lay_.Wv, lay_.EB, lay_.Wp, lay_.left, lay_.top};
+  for (unsigned a = 0; a < 8; ++a) k.arg(6 + a, geo[a]);
+  k.arg(14, c_sparse_).arg(15, cl_int(loss_ == NmfLoss::GKL ? 1 : 0)).arg(16, cl_int(update_h ? 1 : 0));
+  k.arg(17, cl_int(mode)).arg(18, cl_int(with_objective ? 1 : 0)).arg(19, omega_);
+  k.arg(20, write_fh ? fh_ : partial_).arg(21, cl_int(write_fh ? 1 : 0)).arg(22, partial_);
+  k.local(23, local_.x * local_.y * sizeof(float));
+  const double s = rt_.launch(k, global_, local_);
+  if (seconds) *seconds = s;
+  return with_objective ? sum_partials() : std::numeric_limits<double>::quiet_NaN();
 }
 
 double NmfSolver::objective() {
-  return run_objective(false);
+  return launch(false, 0, true, false);
 }
 
 double NmfSolver::reconstruct(std::vector<float>& fh) {
-  const double d = run_objective(true);
+  const double d = launch(false, 0, true, true);
   fh.resize(lay_.entry_floats());
   rt_.read(fh_, fh);
   return d;
 }
 
 double NmfSolver::iterate(bool with_objective, NmfTiming* timing) {
-  // H update: own rows H, neighbour rows F, G from the exit-major Gt; no objective.
-  set_common(k_h_, true);
-  k_h_.arg(15, H_).arg(16, F_).arg(17, cl_int(0)).arg(18, omega_).arg(19, partial_);
-  k_h_.local(20, kLocalX * kLocalY * sizeof(float));
-  const double th = rt_.launch(k_h_, global_, local_);
-  set_common(k_f_, false);
-  k_f_.arg(15, F_).arg(16, H_).arg(17, cl_int(with_objective ? 1 : 0)).arg(18, omega_).arg(19, partial_);
-  k_f_.local(20, kLocalX * kLocalY * sizeof(float));
-  const double tf = rt_.launch(k_f_, global_, local_);
-  if (timing) *timing = {th, tf};
-  const std::size_t groups = cl::round_up(global_.x, kLocalX) / kLocalX * (cl::round_up(global_.y, kLocalY) / kLocalY);
-  return with_objective ? sum_partials(groups) : std::numeric_limits<double>::quiet_NaN();
+  NmfTiming t;
+  launch(true, 1, false, false, &t.update_h);
+  const double d = launch(false, 1, with_objective, false, &t.update_f);
+  if (timing) *timing = t;
+  return d;
 }
 
 void NmfSolver::normalize() {

@@ -1,6 +1,6 @@
-// Host side of the windowed NMF of one channel (kernels/nmf.cl): owns the device buffers of the
-// fit target q, the weights w and the padded factors, launches the update kernels and normalises.
-// Also the double-precision CPU references of every kernel (nmf_reference.cpp), used by the tests.
+// Host side of the windowed NMF of one channel (kernels/nmf.cl): the device tuning, the buffers of
+// the profile, the knots and the factors, the update launches and the normalisation. Also the
+// double-precision CPU references of every kernel (nmf_reference.cpp), used by the tests.
 #pragma once
 #include <algorithm>
 #include <cstdint>
@@ -41,17 +41,45 @@ struct NmfTiming {
   double update_h = 0, update_f = 0;
 };
 
+/// Updated factor values below this become 0 (kernels/nmf.cl FLOOR): the target q = P / G is
+/// dimensionless and F is normalised to mean 1, so 1e-12 is far below anything that changes FH,
+/// and the factors never hold subnormal floats, which CPUs process up to 100x slower.
+constexpr double kNmfFloor = 1e-12;
+
+/// How the kernels are laid out on a device: points per work-item (vector width), points per
+/// entry block and the work-group shape. From the device (nmf_tuning()) or set by tests.
+struct NmfTuning {
+  int vector_width = 8;
+  int entry_block = 0;  ///< 0: the vector width
+  int local_x = 1, local_y = 8;
+};
+
+/// The tuning for `ctx`'s device: on CPUs one work-item holds the device's native float vector
+/// width of points (PoCL: 16 with AVX-512, 8 with AVX2), on GPUs one point, with entry blocks of
+/// 32 so that a warp reads contiguous floats. $LUCENT_NMF_VW overrides the width (1, 2, 4, 8, 16).
+NmfTuning nmf_tuning(const Context& ctx);
+
+/// The layout of a W x H, radius R, T-term problem for `tuning`.
+inline NmfLayout nmf_layout(int W, int H, int R, int T, const NmfTuning& tuning) {
+  return NmfLayout(W, H, R, T, tuning.vector_width, tuning.entry_block);
+}
+
+/// The windowed NMF of one channel on the device: the solver other parts of lucent (the fit, the
+/// editor's local refits) drive. Data and factors are in the NmfLayout given at construction.
 class NmfSolver {
  public:
-  /// Builds the kernels for `layout.T` terms and `knots` radial knots (cached by the runtime).
-  NmfSolver(const Context& ctx, const NmfLayout& layout, int knots);
+  /// Builds the kernels for `layout` (its T and vector width) and `knots` radial knots (cached
+  /// by the runtime). `floor`: see kNmfFloor (0 keeps every value). The work-group shape comes
+  /// from nmf_tuning() unless given.
+  NmfSolver(const Context& ctx, const NmfLayout& layout, int knots, double floor = kNmfFloor,
+            const NmfTuning* tuning = nullptr);
 
   const NmfLayout& layout() const { return lay_; }
 
   /// Uploads the profile P (layout.entry_floats(); -1 off the sample). Replaces the previous one.
   void set_profiles(const std::vector<float>& P);
-  /// Uploads the isotropic knots (points x S) with the hat weights of their radii (the F update
-  /// forms G from them) and G(x, x+d) exit-major for the H update.
+  /// Uploads the isotropic knots (points x S, [i][s]) onto the knot grid and the hat weights of
+  /// every window offset: both updates form G from them (eq. 2).
   void set_isotropic(const std::vector<float>& iso, const RadialKnots& knots);
   void set_loss(NmfLoss loss, double c_sparse);
   /// Exponent of the multiplicative step, X <- X (num / den)^omega: 1 is the plain MU (monotone);
@@ -62,9 +90,12 @@ class NmfSolver {
     set_isotropic(*d.iso, d.knots);
     set_loss(d.loss, d.c_sparse);
   }
-  /// Uploads padded F and H (each layout.factor_floats(); the padding must be 0).
+  /// Uploads F and H on the factor grid (each layout.factor_floats(); the border must be 0).
   void set_factors(const std::vector<float>& F, const std::vector<float>& H);
   void get_factors(std::vector<float>& F, std::vector<float>& H);
+  /// The same in the Model's unpadded form (F [i][t], H [t][j]).
+  void set_factors(const Factors& f);
+  void get_factors(Factors& f);
 
   /// D(F, H) = sum_Omega w (FH - q + q log(q / FH)) of the current factors.
   double objective();
@@ -73,7 +104,8 @@ class NmfSolver {
   /// iteration, like D itself); without it (saves the log of every entry) returns NaN.
   double iterate(bool with_objective = true, NmfTiming* timing = nullptr);
   /// Rescales every column of F to mean 1 over the sample's points and the matching row of H by
-  /// the inverse, so FH (and D) is unchanged while F and H stay well scaled.
+  /// the inverse, so FH (and D) is unchanged while F and H stay well scaled. The updates commute
+  /// with this rescaling, so how often it runs changes only rounding.
   void normalize();
   /// FH on Omega in the entry layout (0 where w == 0); returns the objective as well.
   double reconstruct(std::vector<float>& fh);
@@ -81,22 +113,24 @@ class NmfSolver {
   /// Floating-point operations of one iterate() as counted for GFLOP/s: per valid entry 2T for
   /// FH plus 4T for the numerator and denominator sums, in each of the two updates.
   static double flops_per_iteration(std::size_t valid_entries, int T) { return 12.0 * T * double(valid_entries); }
+  /// The fewest bytes one iterate() must move from memory: each update streams P once (the
+  /// factors and knots, a few MB, stay in cache). See the roofline in docs/fitting.md.
+  double bytes_per_iteration() const { return 2.0 * double(lay_.entry_floats()) * sizeof(float); }
 
  private:
-  double run_objective(bool write_fh);
-  double sum_partials(std::size_t groups);
-  /// Sets the COMMON_ARGS of kernels/nmf.cl (arguments 0..14); `exit_major` takes G from Gt.
-  void set_common(cl::Kernel& k, bool exit_major) const;
+  double launch(bool update_h, int mode, bool with_objective, bool write_fh, double* seconds = nullptr);
+  double sum_partials();
 
   cl::Runtime& rt_;
   NmfLayout lay_;
-  cl::Kernel k_obj_, k_h_, k_f_;
+  NmfTuning tune_;
+  cl::Kernel k_;
   int S_;
   NmfLoss loss_ = NmfLoss::GKL;
   float c_sparse_ = 0;
   float omega_ = 1;
-  cl::Buffer P_, Gt_, iso_, hat_, F_, H_, fh_, partial_, off_;
-  cl::Range global_, global_obj_, local_;
+  cl::Buffer P_, knots_, hat_, F_, H_, fh_, partial_;
+  cl::Range global_, local_;
   std::size_t groups_ = 0;
 };
 

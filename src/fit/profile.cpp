@@ -67,22 +67,6 @@ std::vector<float> fit_isotropic(const NmfLayout& lay, const std::vector<float>&
   return iso;
 }
 
-std::vector<float> isotropic_entries(const NmfLayout& lay, const std::vector<float>& iso, const RadialKnots& knots,
-                                     bool exit_major) {
-  const int S = knots.size();
-  const auto hats = window_hats(lay.window(), knots);
-  const Window win = lay.window();
-  std::vector<float> G(lay.entry_floats(), 0.0f);
-  for_each_valid_entry(lay, [&](int x, int y, int k, std::size_t e) {
-    // The radius of k and of mirror k is the same: only the point whose knots are used differs.
-    const int xs = exit_major ? x + win.dx(k) : x, ys = exit_major ? y + win.dy(k) : y;
-    const float* v = iso.data() + (std::size_t(ys) * lay.W + xs) * S;
-    const RadialKnots::Hat& h = hats[k];
-    G[e] = static_cast<float>(double(h.w0) * v[h.s] + double(h.w1) * v[h.s + 1]);
-  });
-  return G;
-}
-
 void clean_knots(std::vector<float>& iso, int S) {
   for (std::size_t b = 0; b + S <= iso.size(); b += S) {
     const float floor = static_cast<float>(kKnotFloor * peak(iso.data() + b, S));

@@ -28,12 +28,6 @@ std::vector<float> symmetric_profiles(const Sample& sample, int c, const NmfLayo
 /// the piecewise-linear radial function G(x, x+d) = P_x(|d|) to P_x(d) over the valid window.
 std::vector<float> fit_isotropic(const NmfLayout& lay, const std::vector<float>& P, const RadialKnots& knots);
 
-/// G(x, x+d) = P_x(|d|) of every valid entry in the entry layout (0 elsewhere). `exit_major`
-/// gives instead at [j][k] the value of entry (j + d_k, mirror k), the entry of point j + d_k whose
-/// exit is j: what the H update of point j reads.
-std::vector<float> isotropic_entries(const NmfLayout& lay, const std::vector<float>& iso, const RadialKnots& knots,
-                                     bool exit_major);
-
 /// Knot values below this fraction of a point's largest one are set to 0: such a G carries no
 /// energy, and dividing P by it (the residual Q = P / G) would only amplify noise.
 constexpr double kKnotFloor = 1e-9;

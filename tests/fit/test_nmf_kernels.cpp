@@ -48,47 +48,56 @@ std::vector<float> to_float(const std::vector<double>& v) {
 
 }  // namespace
 
+// One layout per kernel variant a device can get (nmf_tuning()): every vector width, and the
+// GPU shape (one point per work-item, entry blocks of 32, 32 x 4 work-groups).
+struct Variant {
+  int vw, block, lx, ly;
+};
+const Variant kVariants[] = {{1, 0, 1, 8}, {2, 0, 1, 8}, {4, 0, 1, 8}, {8, 0, 1, 8}, {16, 0, 1, 8}, {1, 32, 32, 4}};
+
 TEST_CASE("fit: nmf kernels agree with the double references", "[fit][nmf][kernel]") {
-  // 13 x 11 points and R = 3: windows reach every edge; T = 1, 3 (float4 rows), 8, 12 (padded to 16).
+  // 13 x 11 points and R = 3: windows reach every edge, and every width leaves lanes past W.
   const RadialKnots knots = RadialKnots::for_window(5, 3);
-  for (int T : {1, 3, 8, 12})
-    for (NmfLoss loss : {NmfLoss::GKL, NmfLoss::Residual}) {
-      const NmfLayout lay(13, 11, 3, T);
-      std::vector<float> P, iso, F, H;
-      random_nmf_data(lay, knots.size(), P, iso, 7u + unsigned(T));
-      const fit::NmfData data{&P, &iso, knots, loss, 0.05};
-      fit::initial_factors(lay, 42, 0, F, H);
-      fit::NmfSolver solver(test::context(), lay, knots.size());
-      solver.set_data(data);
-      solver.set_factors(F, H);
-      INFO("T = " << T << ", loss " << to_string(loss));
+  for (const Variant& v : kVariants)
+    for (int T : {1, 3, 12})
+      for (NmfLoss loss : {NmfLoss::GKL, NmfLoss::Residual}) {
+        const fit::NmfTuning tune{v.vw, v.block, v.lx, v.ly};
+        const NmfLayout lay = fit::nmf_layout(13, 11, 3, T, tune);
+        std::vector<float> P, iso, F, H;
+        random_nmf_data(lay, knots.size(), P, iso, 7u + unsigned(T));
+        const fit::NmfData data{&P, &iso, knots, loss, 0.05};
+        fit::initial_factors(lay, 42, 0, F, H);
+        fit::NmfSolver solver(test::context(), lay, knots.size(), fit::kNmfFloor, &tune);
+        solver.set_data(data);
+        solver.set_factors(F, H);
+        INFO("VW = " << v.vw << ", block " << lay.EB << ", T = " << T << ", loss " << to_string(loss));
 
-      // Objective and FH: float32 sums of ~1000 positive terms, tolerance 1e-5 relative.
-      std::vector<double> fh_ref;
-      const double d_ref = fit::reference_objective(lay, data, F, H, &fh_ref);
-      std::vector<float> fh;
-      const double d_dev = solver.reconstruct(fh);
-      CHECK(d_dev == Approx(d_ref).epsilon(1e-5));
-      double worst = 0;
-      for (std::size_t n = 0; n < fh.size(); ++n)
-        worst = std::max(worst, std::fabs(fh[n] - fh_ref[n]) / std::max(fh_ref[n], 1e-30));
-      CHECK(worst < 1e-5);
+        // Objective and FH: float32 sums of ~1000 positive terms, tolerance 1e-5 relative.
+        std::vector<double> fh_ref;
+        const double d_ref = fit::reference_objective(lay, data, F, H, &fh_ref);
+        std::vector<float> fh;
+        const double d_dev = solver.reconstruct(fh);
+        CHECK(d_dev == Approx(d_ref).epsilon(1e-5));
+        double worst = 0;
+        for (std::size_t n = 0; n < fh.size(); ++n)
+          worst = std::max(worst, std::fabs(fh[n] - fh_ref[n]) / std::max(fh_ref[n], 1e-30));
+        CHECK(worst < 1e-5);
 
-      // One iteration: H then F (with the new H). Ratios of float32 sums: tolerance 1e-4 relative.
-      const std::vector<double> H1 = fit::reference_update_h(lay, data, F, H);
-      double d_mid = 0;
-      const std::vector<double> F1 = fit::reference_update_f(lay, data, F, to_float(H1), &d_mid);
-      const double d_iter = solver.iterate();
-      std::vector<float> Fd, Hd;
-      solver.get_factors(Fd, Hd);
-      CHECK(max_rel_diff(lay, Hd, H1) < 1e-4);
-      CHECK(max_rel_diff(lay, Fd, F1) < 1e-4);
-      CHECK(d_iter == Approx(d_mid).epsilon(1e-5));
-      // The zero border and the padded terms stay zero.
-      CHECK(Hd[lay.factor(0, -1, 0)] == 0.0f);
-      CHECK(Fd[lay.factor(0, lay.W + 1, lay.H)] == 0.0f);
-      if (lay.TP > T) CHECK(Hd[lay.factor(lay.TP - 1, 2, 2)] == 0.0f);
-    }
+        // One iteration: H then F (with the new H). Ratios of float32 sums: tolerance 1e-4 relative.
+        const std::vector<double> H1 = fit::reference_update_h(lay, data, F, H);
+        double d_mid = 0;
+        const std::vector<double> F1 = fit::reference_update_f(lay, data, F, to_float(H1), &d_mid);
+        const double d_iter = solver.iterate();
+        std::vector<float> Fd, Hd;
+        solver.get_factors(Fd, Hd);
+        CHECK(max_rel_diff(lay, Hd, H1) < 1e-4);
+        CHECK(max_rel_diff(lay, Fd, F1) < 1e-4);
+        CHECK(d_iter == Approx(d_mid).epsilon(1e-5));
+        // The zero border stays zero, also past W where the last work-item's lanes end.
+        CHECK(Hd[lay.factor(0, -1, 0)] == 0.0f);
+        CHECK(Fd[lay.factor(T - 1, lay.W, lay.H - 1)] == 0.0f);
+        CHECK(Fd[lay.factor(0, lay.W + 1, lay.H)] == 0.0f);
+      }
 }
 
 TEST_CASE("fit: nmf objective never increases, both losses", "[fit][nmf]") {
