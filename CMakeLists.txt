@@ -20,6 +20,7 @@ find_package(OpenCL REQUIRED)
 find_package(OpenEXR 3 REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
 
 set(LUCENT_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 
@@ -48,7 +49,7 @@ target_include_directories(lucent
 target_compile_definitions(lucent PUBLIC CL_TARGET_OPENCL_VERSION=120)
 target_compile_options(lucent PRIVATE ${LUCENT_WARNINGS})
 target_link_libraries(lucent PUBLIC OpenCL::OpenCL
-                      PRIVATE OpenEXR::OpenEXR Eigen3::Eigen nlohmann_json::nlohmann_json)
+                      PRIVATE OpenEXR::OpenEXR Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads)
 configure_file(cmake/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/include/lucent/version.hpp @ONLY)
 
 if(LUCENT_BUILD_TOOLS)

@@ -3,6 +3,7 @@
 #pragma once
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "lucent/context.hpp"
 #include "lucent/model.hpp"
@@ -48,11 +49,21 @@ struct FitOptions {
   bool compute_errors = true;  ///< fill Model::fit.errors against the sample
 };
 
+/// One objective evaluation of the NMF of one channel: where the objective-vs-time curve of a fit
+/// comes from (`lucent bench fit`, docs/fitting.md).
+struct FitTracePoint {
+  int channel = 0;
+  int iteration = 0;     ///< multiplicative iterations done in this channel
+  double seconds = 0;    ///< since the start of the fit
+  double objective = 0;  ///< D of the channel's factors
+};
+
 /// Fits our model: symmetrise, isotropic term by NNLS on the knots, NMF on the device (kernels/nmf.cl)
 /// per channel. Throws InputError for bad options (T out of range, knots < 2) or an empty / all-zero
-/// sample; ClError/BuildError for device failures. `progress` gets the objective as status.
+/// sample; ClError/BuildError for device failures. `progress` gets the objective as status; `trace`
+/// (optional) every objective evaluation.
 Model fit_model(const Context& ctx, const Sample& sample, const FitOptions& options = {},
-                const ProgressFn& progress = {});
+                const ProgressFn& progress = {}, std::vector<FitTracePoint>* trace = nullptr);
 
 struct SubEditOptions {
   int samples = 8;          ///< radial knots per point and channel (raise it to match our storage)

@@ -1,11 +1,13 @@
 // Table-I errors (DESIGN §1.3) of a Model against a measured Sample, and the full reconstruction
-// R^_d as a Sample. The per-entry reconstruction is ChannelRecon (eq. 3).
+// R^_d as a Sample, on all host threads. The per-entry reconstruction is ChannelRecon (eq. 3).
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <memory>
 #include <string>
 
+#include "fit/parallel.hpp"
 #include "fit/profile.hpp"
 #include "fit/recon.hpp"
 #include "lucent/error.hpp"
@@ -76,28 +78,44 @@ ModelErrors error_stats(const Sample& sample, bool reciprocal, Recon&& rd_hat) {
   const int N = sample.points(), K = sample.window_size();
   const Window win = sample.window();
   const int centre = win.index(0, 0);
-  // Per point and channel: sum |R - R^|, sum R, sum (R - R^)^2, sum R^2.
-  std::vector<double> abs_err(std::size_t(N) * kChannels, 0.0), energy(std::size_t(N) * kChannels, 0.0),
-      sq_err(std::size_t(N) * kChannels, 0.0), sq(std::size_t(N) * kChannels, 0.0);
-  auto score = [&](int c, int i, int k, double rh) {
-    const std::size_t b = std::size_t(i) * kChannels + c;
-    const double r = sample.at(c, i, k), e = r - rh;
-    abs_err[b] += std::fabs(e);
-    energy[b] += std::fabs(r);
-    sq_err[b] += e * e;
-    sq[b] += r * r;
+  const std::size_t cells = std::size_t(N) * kChannels;
+  // Per point and channel: sum |R - R^|, sum R, sum (R - R^)^2, sum R^2. One set per host thread
+  // (a reciprocal pair also scores its exit point, which another thread may own), added at the end.
+  struct Sums {
+    std::vector<double> abs_err, energy, sq_err, sq;
   };
-  for (int c = 0; c < kChannels; ++c) {
-    const auto recon = rd_hat(c);
-    for (int i = 0; i < N; ++i)
-      for (int k = reciprocal ? centre : 0; k < K; ++k) {
-        const int o = sample.exit_point(i, k);
-        if (o < 0) continue;
-        const double rh = recon(i, k, o);
-        score(c, i, k, rh);
-        if (reciprocal && k != centre) score(c, o, win.mirror(k), rh);
-      }
-  }
+  const int workers = fit::host_threads();
+  std::vector<Sums> sums(static_cast<std::size_t>(workers));
+  const auto recon = std::array<decltype(rd_hat(0)), kChannels>{rd_hat(0), rd_hat(1), rd_hat(2)};
+  fit::parallel_ranges(std::size_t(N), workers, [&](std::size_t begin, std::size_t end, int w) {
+    Sums& a = sums[std::size_t(w)];
+    for (auto* v : {&a.abs_err, &a.energy, &a.sq_err, &a.sq}) v->assign(cells, 0.0);
+    const auto score = [&](int c, int i, int k, double rh) {
+      const std::size_t b = std::size_t(i) * kChannels + c;
+      const double r = sample.at(c, i, k), e = r - rh;
+      a.abs_err[b] += std::fabs(e);
+      a.energy[b] += std::fabs(r);
+      a.sq_err[b] += e * e;
+      a.sq[b] += r * r;
+    };
+    for (int c = 0; c < kChannels; ++c)
+      for (int i = int(begin); i < int(end); ++i)
+        for (int k = reciprocal ? centre : 0; k < K; ++k) {
+          const int o = sample.exit_point(i, k);
+          if (o < 0) continue;
+          const double rh = recon[c](i, k, o);
+          score(c, i, k, rh);
+          if (reciprocal && k != centre) score(c, o, win.mirror(k), rh);
+        }
+  });
+  std::vector<double> abs_err(cells, 0.0), energy(cells, 0.0), sq_err(cells, 0.0), sq(cells, 0.0);
+  for (const Sums& a : sums)
+    for (std::size_t b = 0; b < cells; ++b) {
+      abs_err[b] += a.abs_err[b];
+      energy[b] += a.energy[b];
+      sq_err[b] += a.sq_err[b];
+      sq[b] += a.sq[b];
+    }
   ModelErrors out;
   Stats l1, l2;
   std::array<Stats, kChannels> l1c;
@@ -160,11 +178,13 @@ Sample reconstruct(const Model& model) {
   s.info.material = "reconstruction";
   for (int c = 0; c < kChannels; ++c) {
     const fit::ChannelRecon recon(model, c);
-    for (int i = 0; i < s.points(); ++i)
-      for (int k = 0; k < s.window_size(); ++k) {
-        const int o = s.exit_point(i, k);
-        if (o >= 0) s.at(c, i, k) = static_cast<float>(recon.rd(i, k, o));
-      }
+    fit::parallel_ranges(std::size_t(s.points()), fit::host_threads(), [&](std::size_t begin, std::size_t end, int) {
+      for (int i = int(begin); i < int(end); ++i)
+        for (int k = 0; k < s.window_size(); ++k) {
+          const int o = s.exit_point(i, k);
+          if (o >= 0) s.at(c, i, k) = static_cast<float>(recon.rd(i, k, o));
+        }
+    });
   }
   return s;
 }

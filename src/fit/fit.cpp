@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <string>
 
+#include "fit/nmf_driver.hpp"
 #include "fit/nmf_solver.hpp"
 #include "fit/profile.hpp"
 #include "lucent/error.hpp"
@@ -54,12 +55,6 @@ void check_options(const FitOptions& o) {
     throw InputError("", "--overrelaxation", "the step exponent must be in [1, 2]");
 }
 
-std::string status(int c, int it, double obj) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%c it %d obj %.6e", "RGB"[c], it, obj);
-  return buf;
-}
-
 // Copies the padded device factors into the model's unpadded F [i][t] and H [t][j].
 void store_factors(const fit::NmfLayout& lay, const std::vector<float>& F, const std::vector<float>& H, Factors& out) {
   for (int t = 0; t < lay.T; ++t)
@@ -71,46 +66,10 @@ void store_factors(const fit::NmfLayout& lay, const std::vector<float>& F, const
       }
 }
 
-// The multiplicative updates of one channel; returns the final objective. D is evaluated every
-// `objective_every` iterations (its log per entry costs a third of an iteration); the stopping
-// test compares the mean relative decrease per iteration since the last evaluation. With
-// over-relaxation, an evaluation where D rose restores the factors of the previous evaluation
-// and continues with the plain, monotone step.
-double run_nmf(fit::NmfSolver& solver, const FitOptions& o, int c, int& iterations, const ProgressFn& progress) {
-  double omega = o.overrelaxation;
-  solver.set_overrelaxation(omega);
-  double prev = solver.objective();
-  std::vector<float> F_ok, H_ok;
-  if (omega != 1.0) solver.get_factors(F_ok, H_ok);
-  int prev_it = 0;
-  iterations = 0;
-  const int every = std::max(1, o.objective_every);
-  for (int it = 1; it <= o.max_iterations; ++it) {
-    const bool check = it % every == 0 || it == o.max_iterations;
-    const double d = solver.iterate(check);
-    solver.normalize();  // §III-C: "in each iteration, we normalized the column vector"
-    iterations = it;
-    if (!check) continue;
-    if (omega != 1.0 && d > prev * (1 + 1e-6)) {
-      solver.set_factors(F_ok, H_ok);
-      omega = 1.0;
-      solver.set_overrelaxation(omega);
-      continue;
-    }
-    if (progress) progress((c + double(it) / o.max_iterations) / kChannels, status(c, it, d));
-    const double change = (prev - d) / std::max(std::fabs(prev), 1e-300) / (it - prev_it);
-    prev = d;
-    prev_it = it;
-    if (omega != 1.0) solver.get_factors(F_ok, H_ok);
-    // MU never increases D in exact arithmetic; a tiny increase is float32 rounding: settled too.
-    if (std::fabs(change) < o.tolerance) break;
-  }
-  return solver.objective();
-}
-
 }  // namespace
 
-Model fit_model(const Context& ctx, const Sample& sample, const FitOptions& o, const ProgressFn& progress) {
+Model fit_model(const Context& ctx, const Sample& sample, const FitOptions& o, const ProgressFn& progress,
+                std::vector<FitTracePoint>* trace) {
   check_options(o);
   check_fittable(sample);
   if (sample.radius() < 1) throw InputError("", "", "fitting needs a window radius of at least 1 pixel");
@@ -133,7 +92,9 @@ Model fit_model(const Context& ctx, const Sample& sample, const FitOptions& o, c
     std::vector<float> F, H;
     fit::initial_factors(lay, o.seed, c, F, H);
     solver.set_factors(F, H);
-    m.fit.objective[c] = run_nmf(solver, o, c, m.fit.iterations[c], progress);
+    const fit::NmfRunResult run = fit::run_nmf(solver, o, c, progress, trace, start);
+    m.fit.objective[c] = run.objective;
+    m.fit.iterations[c] = run.iterations;
     solver.get_factors(F, H);
     store_factors(lay, F, H, m.factors(c));
   }

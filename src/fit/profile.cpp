@@ -51,18 +51,12 @@ std::vector<float> fit_isotropic(const NmfLayout& lay, const std::vector<float>&
     rhs[b + 1] += h.w1 * p;
   });
   std::vector<float> iso(std::size_t(N) * S);
-  Eigen::MatrixXd M(S, S);
-  Eigen::VectorXd r(S);
+  TridiagonalNnls nnls;
+  std::vector<double> g(static_cast<std::size_t>(S));
   for (int i = 0; i < N; ++i) {
     const std::size_t b = std::size_t(i) * S;
-    M.setZero();
-    for (int s = 0; s < S; ++s) {
-      M(s, s) = diag[b + s];
-      r(s) = rhs[b + s];
-      if (s + 1 < S) M(s, s + 1) = M(s + 1, s) = off[b + s];
-    }
-    const Eigen::VectorXd g = nnls_normal(M, r);
-    for (int s = 0; s < S; ++s) iso[b + s] = static_cast<float>(g(s));
+    nnls.solve(S, diag.data() + b, off.data() + b, rhs.data() + b, g.data());
+    for (int s = 0; s < S; ++s) iso[b + s] = static_cast<float>(g[s]);
   }
   return iso;
 }

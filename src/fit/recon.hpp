@@ -34,9 +34,18 @@ class ChannelRecon {
   double dot(int i, int j) const {
     const float* f = F_ + std::size_t(i) * T_;
     const float* h = Ht_.data() + std::size_t(j) * T_;
-    float s = 0;  // float accumulation vectorises; T <= 128 terms of similar size
-    for (int t = 0; t < T_; ++t) s += f[t] * h[t];
-    return s;
+    // Four independent float sums (T <= 128 terms of similar size): no serial FMA chain, and the
+    // compiler may vectorise them without reassociating.
+    float s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+    int t = 0;
+    for (; t + 4 <= T_; t += 4) {
+      s0 += f[t] * h[t];
+      s1 += f[t + 1] * h[t + 1];
+      s2 += f[t + 2] * h[t + 2];
+      s3 += f[t + 3] * h[t + 3];
+    }
+    for (; t < T_; ++t) s0 += f[t] * h[t];
+    return (s0 + s1) + (s2 + s3);
   }
 
   const Model& model_;

@@ -2,6 +2,7 @@
 // by its own least squares. With u_x = sqrt(P_x) piecewise linear on the knots the model is
 // u_xi(r) u_xo(r), linear in u_xi for fixed neighbours: alternating NNLS (block Gauss-Seidel over
 // points, each block an exact NNLS solve, so the squared error never grows except for the d = 0 term).
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -21,40 +22,43 @@ double interp(const float* v, const RadialKnots::Hat& h) {
 }
 
 // One Gauss-Seidel sweep over the points of one channel; u is [i][s] (updated in place).
-// Returns the squared error of the profiles before each point's update.
+// Returns the squared error of the profiles before each point's update. The normal equations of a
+// point are tridiagonal (each entry touches the knots s and s + 1 of its hat): a banded NNLS.
 double sweep(const fit::NmfLayout& lay, const std::vector<float>& P, const std::vector<RadialKnots::Hat>& hats, int S,
              std::vector<float>& u) {
   const Window win = lay.window();
   const int centre = win.index(0, 0);
-  Eigen::MatrixXd M(S, S);
-  Eigen::VectorXd b(S);
+  const std::size_t n = static_cast<std::size_t>(S);
+  std::vector<double> diag(n), off(n), b(n), prev(n), v(n);
+  fit::TridiagonalNnls nnls;
   double sse = 0;
   for (int y = 0; y < lay.H; ++y)
     for (int x = 0; x < lay.W; ++x) {
       float* ui = u.data() + (std::size_t(y) * lay.W + x) * S;
-      M.setZero();
-      b.setZero();
-      for (int k = 0; k < win.size(); ++k) {
-        const int xo = x + win.dx(k), yo = y + win.dy(k);
-        const RadialKnots::Hat& h = hats[k];
-        if (xo < 0 || yo < 0 || xo >= lay.W || yo >= lay.H || (h.w0 == 0 && h.w1 == 0)) continue;
-        // At d = 0 the model is u_i(0)^2: linearised around the current u_i (a fixed point is exact).
-        const double uo = k == centre ? interp(ui, h) : interp(u.data() + (std::size_t(yo) * lay.W + xo) * S, h);
-        const double p = P[lay.entry(x, y, k)];
-        const double a0 = h.w0 * uo, a1 = h.w1 * uo;
-        const double e = p - interp(ui, h) * uo;
-        sse += e * e;
-        M(h.s, h.s) += a0 * a0;
-        M(h.s + 1, h.s + 1) += a1 * a1;
-        M(h.s, h.s + 1) += a0 * a1;
-        M(h.s + 1, h.s) += a0 * a1;
-        b(h.s) += a0 * p;
-        b(h.s + 1) += a1 * p;
-      }
-      Eigen::VectorXd prev(S);
-      for (int s = 0; s < S; ++s) prev(s) = ui[s];
-      const Eigen::VectorXd v = fit::nnls_normal(M, b, &prev);
-      for (int s = 0; s < S; ++s) ui[s] = static_cast<float>(v(s));
+      std::fill(diag.begin(), diag.end(), 0.0);
+      std::fill(off.begin(), off.end(), 0.0);
+      std::fill(b.begin(), b.end(), 0.0);
+      for (int dy = std::max(-lay.R, -y); dy <= std::min(lay.R, lay.H - 1 - y); ++dy)
+        for (int dx = std::max(-lay.R, -x); dx <= std::min(lay.R, lay.W - 1 - x); ++dx) {
+          const int k = win.index(dx, dy);
+          const RadialKnots::Hat& h = hats[k];
+          if (h.w0 == 0 && h.w1 == 0) continue;
+          // At d = 0 the model is u_i(0)^2: linearised around the current u_i (a fixed point is exact).
+          const double uo =
+              k == centre ? interp(ui, h) : interp(u.data() + (std::size_t(y + dy) * lay.W + x + dx) * S, h);
+          const double p = P[lay.entry(x, y, k)];
+          const double a0 = h.w0 * uo, a1 = h.w1 * uo;
+          const double e = p - interp(ui, h) * uo;
+          sse += e * e;
+          diag[h.s] += a0 * a0;
+          diag[h.s + 1] += a1 * a1;
+          off[h.s] += a0 * a1;
+          b[h.s] += a0 * p;
+          b[h.s + 1] += a1 * p;
+        }
+      for (int s = 0; s < S; ++s) prev[s] = ui[s];
+      nnls.solve(S, diag.data(), off.data(), b.data(), v.data(), prev.data());
+      for (int s = 0; s < S; ++s) ui[s] = static_cast<float>(v[s]);
     }
   return sse;
 }

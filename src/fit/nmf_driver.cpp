@@ -1,0 +1,109 @@
+// run_nmf(): the iteration loop of one channel's windowed NMF (see nmf_driver.hpp): D is evaluated
+// every `objective_every` iterations (its log per entry costs a third of an iteration); at each
+// evaluation the factors are normalised, the stopping test runs, and a step that made D rise is
+// undone. Experimental knobs come from the environment while the defaults are being measured.
+#include "fit/nmf_driver.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+namespace lucent::fit {
+
+namespace {
+
+std::string status(int c, int it, double obj) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%c it %d obj %.6e", "RGB"[c], it, obj);
+  return buf;
+}
+
+double env_double(const char* name, double fallback) {
+  const char* v = std::getenv(name);
+  return v && *v ? std::atof(v) : fallback;
+}
+
+// Geometric extrapolation of the factors from the previous accepted state `old` to `cur`:
+// log X <- log X + beta (log X - log X_old), i.e. X (X / X_old)^beta, which keeps X >= 0 and
+// continues the multiplicative steps along their own direction. Zeros stay zero.
+void extrapolate(std::vector<float>& cur, const std::vector<float>& old, double beta) {
+  for (std::size_t n = 0; n < cur.size(); ++n)
+    if (cur[n] > 0 && old[n] > 0) {
+      const double r = std::pow(double(cur[n]) / old[n], beta);
+      cur[n] = static_cast<float>(cur[n] * std::min(std::max(r, 1e-3), 1e3));
+    }
+}
+
+}  // namespace
+
+NmfRunResult run_nmf(NmfSolver& solver, const FitOptions& o, int c, const ProgressFn& progress,
+                     std::vector<FitTracePoint>* trace, std::chrono::steady_clock::time_point trace_start) {
+  using clock = std::chrono::steady_clock;
+  const auto start = clock::now();
+  const auto since = [](clock::time_point t) { return std::chrono::duration<double>(clock::now() - t).count(); };
+  NmfRunResult res;
+  double omega = o.overrelaxation;
+  const double omega_max = env_double("LUCENT_NMF_OMEGA_MAX", omega);
+  double beta = env_double("LUCENT_NMF_EXTRAP", 0.0);
+  solver.set_overrelaxation(omega);
+  solver.normalize();
+  double prev = solver.objective();
+  if (trace) trace->push_back({c, 0, since(trace_start), prev});
+  std::vector<float> F_ok, H_ok, F_old, H_old, F, H;
+  const bool keep = omega != 1.0 || beta > 0;
+  if (keep) solver.get_factors(F_ok, H_ok);
+  int prev_it = 0;
+  const int every = std::max(1, o.objective_every);
+  for (int it = 1; it <= o.max_iterations; ++it) {
+    const bool check = it % every == 0 || it == o.max_iterations;
+    const double d = solver.iterate(check);
+    res.iterations = it;
+    if (!check) continue;
+    if (keep && d > prev * (1 + 1e-6)) {
+      // The over-relaxed steps since the last evaluation made D rise: undo them, step plainly.
+      solver.set_factors(F_ok, H_ok);
+      omega = std::max(1.0, omega_max > o.overrelaxation ? omega - 0.5 : 1.0);
+      solver.set_overrelaxation(omega);
+      ++res.rejected;
+      continue;
+    }
+    solver.normalize();  // §III-C; the updates commute with it, so once per evaluation suffices
+    double dn = d;
+    if (beta > 0 && !F_old.empty()) {
+      solver.get_factors(F, H);
+      std::vector<float> Fe = F, He = H;
+      extrapolate(Fe, F_ok, beta);
+      extrapolate(He, H_ok, beta);
+      solver.set_factors(Fe, He);
+      const double de = solver.objective();
+      if (de < d) {
+        dn = de;
+        beta = std::min(beta * 1.5, env_double("LUCENT_NMF_EXTRAP_MAX", 4.0));
+      } else {
+        solver.set_factors(F, H);
+        beta = std::max(beta / 2, 0.05);
+        ++res.rejected;
+      }
+    }
+    if (trace) trace->push_back({c, it, since(trace_start), dn});
+    if (progress) progress((c + double(it) / o.max_iterations) / kChannels, status(c, it, dn));
+    const double change = (prev - d) / std::max(std::fabs(prev), 1e-300) / (it - prev_it);
+    prev = dn;
+    prev_it = it;
+    if (omega < omega_max) solver.set_overrelaxation(omega = std::min(omega_max, omega + 0.1));
+    if (keep) {
+      F_old.swap(F_ok);
+      H_old.swap(H_ok);
+      solver.get_factors(F_ok, H_ok);
+    }
+    // MU never increases D in exact arithmetic; a tiny increase is float32 rounding: settled too.
+    if (std::fabs(change) < o.tolerance) break;
+  }
+  res.objective = solver.objective();
+  res.seconds = since(start);
+  return res;
+}
+
+}  // namespace lucent::fit
