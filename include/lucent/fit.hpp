@@ -41,6 +41,11 @@ struct FitOptions {
   /// objective on our data. The fit checks D at every evaluation and, should it have risen,
   /// restores the previous factors and goes on with omega = 1. Range [1, 2].
   double overrelaxation = 1.8;
+  /// Geometric extrapolation at each objective evaluation, X <- X (X / X_prev)^beta from the
+  /// factors of the previous evaluation: the first beta; it grows 1.5x after each step that
+  /// lowered D (up to 4) and halves after one that did not (which is undone). 0 switches it off.
+  /// Measured: about 20% fewer iterations to a lower objective (docs/fitting.md). Range [0, 4].
+  double extrapolation = 1.0;
   /// c_sparse of §III-C, subtracted from the residual Q = P / G (dimensionless, so independent of
   /// the units of R_d): the fit target is max(Q - c_sparse, eps). Paper range 0.01 - 0.2.
   double sparsity = 0.01;
@@ -97,19 +102,41 @@ ModelErrors evaluate(const Sample& sample, const Sample& other);
 /// ||t - m|| / ||t|| = sqrt((a^2 - n^2/2) / (1 - n^2/2)) (0 when the model is within the noise).
 double noise_free_l2(double l2_independent, double l2_noise_floor);
 
-/// Timing of the NMF iteration (one channel: H update + F update, objective off) on `ctx`'s device.
+/// Timing of the NMF iteration (one channel: H update + F update, objective off) on `ctx`'s device,
+/// from the initial factors and again where a fit spends most of its iterations: after
+/// `converge_iterations` iterations of the fit's own loop (docs/fitting.md, "roofline").
 struct NmfBenchmark {
   int terms = 0;
-  int iterations = 0;                ///< timed iterations (after one warm-up)
-  double seconds_per_iteration = 0;  ///< best of the timed iterations
-  double flops_per_iteration = 0;    ///< 12 T per valid window entry (see docs/fitting.md)
-  double gflops = 0;
-  bool device_timed = false;  ///< device (profiling) time rather than host wall time
+  int iterations = 0;                          ///< timed iterations per phase (after one warm-up)
+  int vector_width = 0;                        ///< points per work-item the kernels were built for
+  double seconds_per_iteration = 0;            ///< best of the timed iterations from the initial factors
+  double seconds_per_iteration_converged = 0;  ///< best of the timed iterations after convergence
+  /// Mean wall time per iteration of the fit's loop (objective every few iterations and the
+  /// normalisation included) over the converge phase: what a fit spends per iteration.
+  double seconds_per_fit_iteration = 0;
+  /// Process CPU seconds per iteration (all host threads; the best from the initial factors):
+  /// less sensitive than wall time to other jobs on a shared machine.
+  double cpu_seconds_per_iteration = 0;
+  int converge_iterations = 0;
+  double subnormal_fraction = 0;   ///< of the factor values after the converge phase
+  double flops_per_iteration = 0;  ///< 12 T per valid window entry (see docs/fitting.md)
+  double bytes_per_iteration = 0;  ///< the entry arrays streamed once per update
+  double gflops = 0;               ///< from seconds_per_iteration
+  bool device_timed = false;       ///< device (profiling) time rather than host wall time
 };
 
-/// Times `iterations` NMF iterations of channel 0 of `sample` at `terms` terms.
+/// Times `iterations` NMF iterations of channel 0 of `sample` at `terms` terms, before and after
+/// `converge_iterations` iterations of the fit loop (0 skips the second phase).
 NmfBenchmark time_nmf(const Context& ctx, const Sample& sample, int terms, int iterations = 5,
-                      NmfLoss loss = NmfLoss::GKL);
+                      NmfLoss loss = NmfLoss::GKL, int converge_iterations = 100);
+
+/// The roofline of one NMF iteration: max(flops / fp32 peak, bytes / copy bandwidth), both peaks
+/// measured by `lucent bench peak` (measure_peak()) in the same run.
+inline double nmf_roofline_seconds(const NmfBenchmark& b, double peak_gflops, double copy_gbps) {
+  const double compute = peak_gflops > 0 ? b.flops_per_iteration / (peak_gflops * 1e9) : 0.0;
+  const double memory = copy_gbps > 0 ? b.bytes_per_iteration / (copy_gbps * 1e9) : 0.0;
+  return compute > memory ? compute : memory;
+}
 
 /// R^_d of every valid window entry as a Sample of the model's geometry (for `eval --recon`).
 Sample reconstruct(const Model& model);

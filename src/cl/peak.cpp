@@ -57,9 +57,23 @@ PeakResult measure_peak(const Context& ctx, int repeats, bool quick) {
   return res;
 }
 
+double measure_copy_gbps(const Context& ctx, std::size_t bytes, int repeats) {
+  std::shared_ptr<cl::Runtime> rt = ctx.runtime();
+  if (!rt->profiling()) rt = std::make_shared<cl::Runtime>(ctx.device(), true);
+  const std::size_t local = std::min<std::size_t>(64, rt->info().max_work_group_size);
+  const std::size_t n4 = std::max<std::size_t>(bytes / 16, local);
+  cl::Buffer src = rt->alloc(n4 * 16), dst = rt->alloc(n4 * 16);
+  rt->fill_zero(src);
+  rt->fill_zero(dst);
+  cl::Kernel copy = rt->kernel("peak.cl", "peak_copy", "-DVEC=1 -DCHAINS=1");
+  copy.args(src, dst, static_cast<int>(n4));
+  const double s = best_of(*rt, copy, n4, local, repeats);
+  return s > 0 ? 2.0 * static_cast<double>(n4 * 16) / s * 1e-9 : 0.0;
+}
+
 std::vector<float> device_saxpy(const Context& ctx, float a, const std::vector<float>& x, std::vector<float> y) {
-  if (x.size() != y.size()) throw Error("device_saxpy: x has " + std::to_string(x.size()) + " elements, y has " +
-                                        std::to_string(y.size()));
+  if (x.size() != y.size())
+    throw Error("device_saxpy: x has " + std::to_string(x.size()) + " elements, y has " + std::to_string(y.size()));
   auto& rt = *ctx.runtime();
   cl::Buffer bx = rt.upload(x, CL_MEM_READ_ONLY), by = rt.upload(y);
   cl::Kernel k = rt.kernel("peak.cl", "saxpy", "-DVEC=1 -DCHAINS=1");

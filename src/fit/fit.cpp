@@ -53,6 +53,8 @@ void check_options(const FitOptions& o) {
   if (o.objective_every < 1) throw InputError("", "--objective-every", "must be >= 1");
   if (!(o.overrelaxation >= 1) || !(o.overrelaxation <= 2))
     throw InputError("", "--overrelaxation", "the step exponent must be in [1, 2]");
+  if (!(o.extrapolation >= 0) || !(o.extrapolation <= 4))
+    throw InputError("", "--extrapolation", "the extrapolation exponent must be in [0, 4]");
 }
 
 // Copies the padded device factors into the model's unpadded F [i][t] and H [t][j].

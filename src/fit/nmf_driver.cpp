@@ -1,13 +1,12 @@
 // run_nmf(): the iteration loop of one channel's windowed NMF (see nmf_driver.hpp): D is evaluated
 // every `objective_every` iterations (its log per entry costs a third of an iteration); at each
 // evaluation the factors are normalised, the stopping test runs, and a step that made D rise is
-// undone. Experimental knobs come from the environment while the defaults are being measured.
+// undone; after an accepted evaluation the factors are extrapolated along their last steps.
 #include "fit/nmf_driver.hpp"
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <string>
 
 namespace lucent::fit {
@@ -18,11 +17,6 @@ std::string status(int c, int it, double obj) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%c it %d obj %.6e", "RGB"[c], it, obj);
   return buf;
-}
-
-double env_double(const char* name, double fallback) {
-  const char* v = std::getenv(name);
-  return v && *v ? std::atof(v) : fallback;
 }
 
 // Geometric extrapolation of the factors from the previous accepted state `old` to `cur`:
@@ -44,14 +38,15 @@ NmfRunResult run_nmf(NmfSolver& solver, const FitOptions& o, int c, const Progre
   const auto start = clock::now();
   const auto since = [](clock::time_point t) { return std::chrono::duration<double>(clock::now() - t).count(); };
   NmfRunResult res;
+  constexpr double kBetaMax = 4.0;
   double omega = o.overrelaxation;
-  const double omega_max = env_double("LUCENT_NMF_OMEGA_MAX", omega);
-  double beta = env_double("LUCENT_NMF_EXTRAP", 0.0);
+  double beta = o.extrapolation;
   solver.set_overrelaxation(omega);
   solver.normalize();
   double prev = solver.objective();
   if (trace) trace->push_back({c, 0, since(trace_start), prev});
-  std::vector<float> F_ok, H_ok, F_old, H_old, F, H;
+  std::vector<float> F_ok, H_ok, F, H;  // F_ok, H_ok: the factors of the last accepted evaluation
+  bool have_step = false;               // an accepted evaluation after the start: a direction to extrapolate
   const bool keep = omega != 1.0 || beta > 0;
   if (keep) solver.get_factors(F_ok, H_ok);
   int prev_it = 0;
@@ -64,15 +59,16 @@ NmfRunResult run_nmf(NmfSolver& solver, const FitOptions& o, int c, const Progre
     if (keep && d > prev * (1 + 1e-6)) {
       // The over-relaxed steps since the last evaluation made D rise: undo them, step plainly.
       solver.set_factors(F_ok, H_ok);
-      omega = std::max(1.0, omega_max > o.overrelaxation ? omega - 0.5 : 1.0);
+      omega = 1.0;
       solver.set_overrelaxation(omega);
       ++res.rejected;
       continue;
     }
-    solver.normalize();  // §III-C; the updates commute with it, so once per evaluation suffices
+    // §III-C's normalisation; the updates commute with it, so once per evaluation suffices.
+    solver.get_factors(F, H);
+    NmfSolver::normalize(solver.layout(), F, H);
     double dn = d;
-    if (beta > 0 && !F_old.empty()) {
-      solver.get_factors(F, H);
+    if (beta > 0 && have_step) {
       std::vector<float> Fe = F, He = H;
       extrapolate(Fe, F_ok, beta);
       extrapolate(He, H_ok, beta);
@@ -80,23 +76,26 @@ NmfRunResult run_nmf(NmfSolver& solver, const FitOptions& o, int c, const Progre
       const double de = solver.objective();
       if (de < d) {
         dn = de;
-        beta = std::min(beta * 1.5, env_double("LUCENT_NMF_EXTRAP_MAX", 4.0));
+        F.swap(Fe);
+        H.swap(He);
+        beta = std::min(beta * 1.5, kBetaMax);
       } else {
         solver.set_factors(F, H);
         beta = std::max(beta / 2, 0.05);
         ++res.rejected;
       }
+    } else {
+      solver.set_factors(F, H);
     }
     if (trace) trace->push_back({c, it, since(trace_start), dn});
     if (progress) progress((c + double(it) / o.max_iterations) / kChannels, status(c, it, dn));
-    const double change = (prev - d) / std::max(std::fabs(prev), 1e-300) / (it - prev_it);
+    const double change = (prev - dn) / std::max(std::fabs(prev), 1e-300) / (it - prev_it);
     prev = dn;
     prev_it = it;
-    if (omega < omega_max) solver.set_overrelaxation(omega = std::min(omega_max, omega + 0.1));
     if (keep) {
-      F_old.swap(F_ok);
-      H_old.swap(H_ok);
-      solver.get_factors(F_ok, H_ok);
+      F_ok = F;
+      H_ok = H;
+      have_step = true;
     }
     // MU never increases D in exact arithmetic; a tiny increase is float32 rounding: settled too.
     if (std::fabs(change) < o.tolerance) break;

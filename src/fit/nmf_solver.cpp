@@ -190,21 +190,25 @@ double NmfSolver::iterate(bool with_objective, NmfTiming* timing) {
 void NmfSolver::normalize() {
   std::vector<float> F, H;
   get_factors(F, H);
-  const double n = double(lay_.W) * lay_.H;
-  for (int t = 0; t < lay_.T; ++t) {
+  normalize(lay_, F, H);
+  set_factors(F, H);
+}
+
+void NmfSolver::normalize(const NmfLayout& lay, std::vector<float>& F, std::vector<float>& H) {
+  const double n = double(lay.W) * lay.H;
+  for (int t = 0; t < lay.T; ++t) {
     double sum = 0;
-    for (int y = 0; y < lay_.H; ++y)
-      for (int x = 0; x < lay_.W; ++x) sum += F[lay_.factor(t, x, y)];
+    for (int y = 0; y < lay.H; ++y)
+      for (int x = 0; x < lay.W; ++x) sum += F[lay.factor(t, x, y)];
     // A term that died out (all F = 0) stays as it is: there is nothing to rescale.
     if (!(sum > 0) || !std::isfinite(sum)) continue;
     const float s = static_cast<float>(n / sum);
-    for (int y = 0; y < lay_.H; ++y)
-      for (int x = 0; x < lay_.W; ++x) {
-        F[lay_.factor(t, x, y)] *= s;
-        H[lay_.factor(t, x, y)] /= s;
+    for (int y = 0; y < lay.H; ++y)
+      for (int x = 0; x < lay.W; ++x) {
+        F[lay.factor(t, x, y)] *= s;
+        H[lay.factor(t, x, y)] /= s;
       }
   }
-  set_factors(F, H);
 }
 
 // ---- initialisation -----------------------------------------------------------------------

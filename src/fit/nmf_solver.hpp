@@ -107,6 +107,8 @@ class NmfSolver {
   /// the inverse, so FH (and D) is unchanged while F and H stay well scaled. The updates commute
   /// with this rescaling, so how often it runs changes only rounding.
   void normalize();
+  /// The same rescaling on host copies of the factors (get_factors() layout).
+  static void normalize(const NmfLayout& lay, std::vector<float>& F, std::vector<float>& H);
   /// FH on Omega in the entry layout (0 where w == 0); returns the objective as well.
   double reconstruct(std::vector<float>& fh);
 

@@ -23,8 +23,8 @@ namespace {
 struct BenchNmfArgs {
   std::string sample, noise_sample, loss = "gkl";
   std::vector<int> terms{1, 2, 4, 8, 10, 16, 20, 32};
-  int iterations = 300, timing_iterations = 5;
-  bool json = false, no_subedit = false, quiet = false, quick = false;
+  int iterations = 300, timing_iterations = 5, converge_iterations = 100;
+  bool json = false, no_subedit = false, no_fit = false, quiet = false, quick = false;
 };
 
 nlohmann::json err_json(const ModelErrors& e) {
@@ -36,13 +36,35 @@ struct Row {
   int T = 0;
   NmfBenchmark timing;
   Model ours, sub;
+  double fit_seconds_per_iteration = 0;  // NMF loop time of the whole fit / its iterations
 };
+
+// Time per iteration of the NMF loops of a fit, from its objective trace (setup excluded).
+double fit_seconds_per_iteration(const std::vector<FitTracePoint>& trace) {
+  double seconds = 0;
+  int iterations = 0;
+  for (std::size_t n = 0; n < trace.size(); ++n) {
+    const bool last = n + 1 == trace.size() || trace[n + 1].channel != trace[n].channel;
+    if (!last) continue;
+    std::size_t first = n;
+    while (first > 0 && trace[first - 1].channel == trace[n].channel) --first;
+    seconds += trace[n].seconds - trace[first].seconds;
+    iterations += trace[n].iteration - trace[first].iteration;
+  }
+  return iterations > 0 ? seconds / iterations : 0.0;
+}
 
 void run_bench_nmf(const BenchNmfArgs& a) {
   const Sample s = read_atlas(a.sample);
   check_fittable(s, a.sample);
   const Context ctx = Context::from_env(true);  // profiling: device time per launch
-  const PeakResult peak = a.quick ? measure_peak(ctx, 2, true) : measure_peak(ctx);
+  PeakResult peak = a.quick ? measure_peak(ctx, 2, true) : measure_peak(ctx);
+  // The roofline's bandwidth: the faster of the 256 MiB probe and a copy of the NMF's own working
+  // set (one channel's entry array), which may stay in the last-level cache between updates.
+  const std::size_t working_set = s.valid_entries() * sizeof(float);
+  const double copy_ws = measure_copy_gbps(ctx, working_set, a.quick ? 2 : 5);
+  const double copy_256 = peak.copy_gbps;
+  peak.copy_gbps = std::max(copy_256, copy_ws);
   ModelErrors noise;
   if (!a.noise_sample.empty()) noise = evaluate(s, read_atlas(a.noise_sample));
 
@@ -50,16 +72,18 @@ void run_bench_nmf(const BenchNmfArgs& a) {
   for (int T : a.terms) {
     Row r;
     r.T = T;
-    r.timing = time_nmf(ctx, s, T, a.timing_iterations, nmf_loss_from_string(a.loss));
+    r.timing = time_nmf(ctx, s, T, a.timing_iterations, nmf_loss_from_string(a.loss), a.converge_iterations);
     FitOptions o;
     o.terms = T;
     o.max_iterations = a.iterations;
     o.loss = nmf_loss_from_string(a.loss);
-    {
+    if (!a.no_fit) {
       ProgressBar bar(fmt::format("fit T={}", T), 1.0, "", a.quiet);
-      r.ours = fit_model(ctx, s, o, bar.fn());
+      std::vector<FitTracePoint> trace;
+      r.ours = fit_model(ctx, s, o, bar.fn(), &trace);
+      r.fit_seconds_per_iteration = fit_seconds_per_iteration(trace);
     }
-    if (!a.no_subedit) {
+    if (!a.no_subedit && !a.no_fit) {
       SubEditOptions so;
       so.samples = subedit_samples_for_equal_storage(T, o.knots);
       ProgressBar bar(fmt::format("subedit S={}", so.samples), 1.0, "", a.quiet);
@@ -73,6 +97,11 @@ void run_bench_nmf(const BenchNmfArgs& a) {
     nlohmann::json j = {{"benchmark", "nmf"},
                         {"device", ctx.device().device_name},
                         {"peak_gflops", peak.fma_gflops},
+                        {"copy_gbps", peak.copy_gbps},
+                        {"copy_gbps_256mib", copy_256},
+                        {"copy_gbps_working_set", copy_ws},
+                        {"working_set_bytes", working_set},
+                        {"roofline", "max(flops / peak_gflops, bytes / copy_gbps) per iteration"},
                         {"sample", a.sample},
                         {"width", s.width()},
                         {"height", s.height()},
@@ -83,17 +112,34 @@ void run_bench_nmf(const BenchNmfArgs& a) {
                         {"flop_count", "12 T per valid window entry per iteration and channel"}};
     if (noise.valid) j["noise_floor"] = err_json(noise);
     for (const Row& r : rows) {
+      const NmfBenchmark& t = r.timing;
+      const double roof = nmf_roofline_seconds(t, peak.fma_gflops, peak.copy_gbps);
       nlohmann::json row = {{"terms", r.T},
-                            {"seconds_per_iteration", r.timing.seconds_per_iteration},
-                            {"gflops", r.timing.gflops},
-                            {"fraction_of_peak", r.timing.gflops / peak.fma_gflops},
-                            {"device_timed", r.timing.device_timed},
-                            {"fit_seconds", r.ours.fit.seconds},
-                            {"iterations", r.ours.fit.iterations},
-                            {"factored_bytes", r.ours.factored_bytes()},
-                            {"ratio", double(orig) / double(r.ours.factored_bytes())},
-                            {"ours", err_json(r.ours.fit.errors)}};
-      if (!a.no_subedit)
+                            {"vector_width", t.vector_width},
+                            {"seconds_per_iteration", t.seconds_per_iteration},
+                            {"seconds_per_iteration_converged", t.seconds_per_iteration_converged},
+                            {"seconds_per_fit_iteration", t.seconds_per_fit_iteration},
+                            {"cpu_seconds_per_iteration", t.cpu_seconds_per_iteration},
+                            {"converge_iterations", t.converge_iterations},
+                            {"subnormal_fraction", t.subnormal_fraction},
+                            {"flops_per_iteration", t.flops_per_iteration},
+                            {"bytes_per_iteration", t.bytes_per_iteration},
+                            {"gflops", t.gflops},
+                            {"fraction_of_peak", t.gflops / peak.fma_gflops},
+                            {"roofline_seconds", roof},
+                            {"fraction_of_roofline", roof / t.seconds_per_iteration},
+                            {"fraction_of_roofline_converged", roof / t.seconds_per_iteration_converged},
+                            {"device_timed", t.device_timed}};
+      if (!a.no_fit) {
+        row["fit_seconds"] = r.ours.fit.seconds;
+        row["fit_seconds_per_iteration"] = r.fit_seconds_per_iteration;
+        row["fit_vs_benchmark"] = r.fit_seconds_per_iteration / t.seconds_per_fit_iteration;
+        row["iterations"] = r.ours.fit.iterations;
+        row["factored_bytes"] = r.ours.factored_bytes();
+        row["ratio"] = double(orig) / double(r.ours.factored_bytes());
+        row["ours"] = err_json(r.ours.fit.errors);
+      }
+      if (!a.no_subedit && !a.no_fit)
         row["subedit"] = {{"samples", r.sub.knot_count()},
                           {"factored_bytes", r.sub.factored_bytes()},
                           {"seconds", r.sub.fit.seconds},
@@ -103,25 +149,32 @@ void run_bench_nmf(const BenchNmfArgs& a) {
     std::puts(j.dump(2).c_str());
     return;
   }
-  fmt::print("device: {} (fp32 peak {:.1f} GFLOP/s measured)\n", ctx.device().device_name, peak.fma_gflops);
+  fmt::print("device: {} (fp32 peak {:.1f} GFLOP/s, copy {:.1f} GB/s, measured in this run)\n",
+             ctx.device().device_name, peak.fma_gflops, peak.copy_gbps);
   fmt::print("sample: {} {}x{} R={}, {} valid entries ({:.1f} MiB); loss {}; flops: 12 T per entry and iteration\n",
              a.sample, s.width(), s.height(), s.radius(), s.valid_entries(), mib(double(orig)), a.loss);
   if (noise.valid)
     fmt::print("noise floor (vs {}): L1 {:.4f}/{:.4f}/{:.4f}  L2 {:.4f}\n", a.noise_sample, noise.l1.min, noise.l1.avg,
                noise.l1.max, noise.l2_global);
-  fmt::print("{:>4} {:>9} {:>8} {:>6} {:>8} {:>11} {:>9} {:>6}  {:<22} {:<22}\n", "T", "s/iter", "GFLOP/s", "peak",
-             "fit s", "iters RGB", "fact MiB", "ratio", "ours L1 min/avg/max", "SubEdit L1 min/avg/max");
+  fmt::print("{:>4} {:>9} {:>9} {:>9} {:>8} {:>6} {:>6} {:>8} {:>11} {:>9} {:>6}  {:<22} {:<22}\n", "T", "s/iter",
+             "converged", "fit loop", "GFLOP/s", "peak", "roof", "fit s", "iters RGB", "fact MiB", "ratio",
+             "ours L1 min/avg/max", "SubEdit L1 min/avg/max");
   for (const Row& r : rows) {
     const auto& e = r.ours.fit.errors.l1;
-    const std::string sub = a.no_subedit ? "-"
-                                         : fmt::format("{:.4f}/{:.4f}/{:.4f}", r.sub.fit.errors.l1.min,
-                                                       r.sub.fit.errors.l1.avg, r.sub.fit.errors.l1.max);
-    fmt::print("{:>4} {:>9.4f} {:>8.1f} {:>5.0f}% {:>8.1f} {:>11} {:>9.2f} {:>6.1f}  {:<22} {:<22}\n", r.T,
-               r.timing.seconds_per_iteration, r.timing.gflops, 100 * r.timing.gflops / peak.fma_gflops,
-               r.ours.fit.seconds,
-               fmt::format("{}/{}/{}", r.ours.fit.iterations[0], r.ours.fit.iterations[1], r.ours.fit.iterations[2]),
-               mib(double(r.ours.factored_bytes())), double(orig) / double(r.ours.factored_bytes()),
-               fmt::format("{:.4f}/{:.4f}/{:.4f}", e.min, e.avg, e.max), sub);
+    const std::string sub = a.no_subedit || a.no_fit ? "-"
+                                                     : fmt::format("{:.4f}/{:.4f}/{:.4f}", r.sub.fit.errors.l1.min,
+                                                                   r.sub.fit.errors.l1.avg, r.sub.fit.errors.l1.max);
+    const double roof = nmf_roofline_seconds(r.timing, peak.fma_gflops, peak.copy_gbps);
+    fmt::print(
+        "{:>4} {:>9.4f} {:>9.4f} {:>9.4f} {:>8.1f} {:>5.0f}% {:>5.0f}% {:>8.1f} {:>11} {:>9.2f} {:>6.1f}  {:<22} "
+        "{:<22}\n",
+        r.T, r.timing.seconds_per_iteration, r.timing.seconds_per_iteration_converged,
+        r.timing.seconds_per_fit_iteration, r.timing.gflops, 100 * r.timing.gflops / peak.fma_gflops,
+        100 * roof / r.timing.seconds_per_iteration, r.ours.fit.seconds,
+        fmt::format("{}/{}/{}", r.ours.fit.iterations[0], r.ours.fit.iterations[1], r.ours.fit.iterations[2]),
+        mib(double(r.ours.factored_bytes())),
+        r.ours.factored_bytes() ? double(orig) / double(r.ours.factored_bytes()) : 0.0,
+        a.no_fit ? "-" : fmt::format("{:.4f}/{:.4f}/{:.4f}", e.min, e.avg, e.max), sub);
   }
 }
 
@@ -143,7 +196,12 @@ void add_bench_nmf(CLI::App& bench) {
   cmd->add_option("--loss", a->loss, "gkl or residual")
       ->capture_default_str()
       ->check(CLI::IsMember({"gkl", "residual"}));
+  cmd->add_option("--converge-iterations", a->converge_iterations,
+                  "Fit-loop iterations before the second timing (where a fit spends its time; 0 = skip)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100000));
   cmd->add_flag("--no-subedit", a->no_subedit, "Skip the SubEdit fits");
+  cmd->add_flag("--no-fit", a->no_fit, "Timing only: skip the fits and their errors");
   cmd->add_flag("--quick", a->quick, "Quick (less accurate) peak measurement");
   cmd->add_flag("--json", a->json, "Machine-readable results on stdout");
   cmd->add_flag("-q,--quiet", a->quiet, "No progress bars");
