@@ -50,6 +50,11 @@ struct FitOptions {
   /// the units of R_d): the fit target is max(Q - c_sparse, eps). Paper range 0.01 - 0.2.
   double sparsity = 0.01;
   NmfLoss loss = NmfLoss::GKL;
+  /// Iterations of the reconstruction-aware refinement after the NMF (src/fit/refine.hpp): the
+  /// knots of G and F, H refined against the error of R^_d itself (a point-weighted KL divergence)
+  /// by monotone multiplicative steps. Measured: 6-32% lower average L1 error on the anisotropic
+  /// analogs (docs/results.md). 0 keeps the paper's factorisation as it is.
+  int refine_iterations = 20;
   std::uint64_t seed = 1;      ///< deterministic initialisation of F and H
   bool compute_errors = true;  ///< fill Model::fit.errors against the sample
 };

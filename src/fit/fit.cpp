@@ -6,11 +6,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <string>
 
 #include "fit/nmf_driver.hpp"
 #include "fit/nmf_solver.hpp"
 #include "fit/profile.hpp"
+#include "fit/refine.hpp"
 #include "lucent/error.hpp"
 
 namespace lucent {
@@ -53,6 +55,7 @@ void check_options(const FitOptions& o) {
   if (o.objective_every < 1) throw InputError("", "--objective-every", "must be >= 1");
   if (!(o.overrelaxation >= 1) || !(o.overrelaxation <= 2))
     throw InputError("", "--overrelaxation", "the step exponent must be in [1, 2]");
+  if (o.refine_iterations < 0) throw InputError("", "--refine", "the refinement iteration count must be >= 0");
   if (!(o.extrapolation >= 0) || !(o.extrapolation <= 4))
     throw InputError("", "--extrapolation", "the extrapolation exponent must be in [0, 4]");
 }
@@ -66,6 +69,15 @@ void store_factors(const fit::NmfLayout& lay, const std::vector<float>& F, const
         out.f(i, t) = F[lay.factor(t, x, y)];
         out.h(t, i) = H[lay.factor(t, x, y)];
       }
+}
+
+// The reconstruction-aware refinement of one channel (src/fit/refine.hpp), in place.
+void refine_channel(fit::ReconRefiner& r, const Sample& sample, int c, const fit::NmfLayout& lay,
+                    const std::vector<float>& weights, int iterations, fit::RefineState& st) {
+  r.set_data(fit::refine_targets(sample, c, lay, weights), weights);
+  r.set_state(st);
+  for (int it = 0; it < iterations; ++it) r.iterate();
+  st = r.state();
 }
 
 }  // namespace
@@ -82,14 +94,19 @@ Model fit_model(const Context& ctx, const Sample& sample, const FitOptions& o, c
       fit::nmf_layout(sample.width(), sample.height(), sample.radius(), o.terms, fit::nmf_tuning(ctx));
   fit::NmfSolver solver(ctx, lay, m.knot_count());
   solver.set_loss(o.loss, o.sparsity);
+  std::unique_ptr<fit::ReconRefiner> refiner;
+  std::vector<float> weights;
+  if (o.refine_iterations > 0) {
+    refiner = std::make_unique<fit::ReconRefiner>(ctx, lay, m.knots());
+    weights = fit::refine_point_weights(sample);
+  }
   for (int c = 0; c < kChannels; ++c) {
     std::vector<float> P = fit::symmetric_profiles(sample, c, lay);
     std::vector<float> iso = fit::fit_isotropic(lay, P, m.knots());
     fit::clean_knots(iso, m.knot_count());
-    std::copy(iso.begin(), iso.end(), m.iso(c, 0));
     // The device forms q and w from P and the knots (eq. 2): one entry array per channel.
     solver.set_profiles(P);
-    std::vector<float>().swap(P);  // before the isotropic entries are built: one host array at a time
+    std::vector<float>().swap(P);  // one host entry array at a time
     solver.set_isotropic(iso, m.knots());
     std::vector<float> F, H;
     fit::initial_factors(lay, o.seed, c, F, H);
@@ -98,6 +115,15 @@ Model fit_model(const Context& ctx, const Sample& sample, const FitOptions& o, c
     m.fit.objective[c] = run.objective;
     m.fit.iterations[c] = run.iterations;
     solver.get_factors(F, H);
+    if (refiner) {
+      solver.release_profiles();  // the refinement's targets take P's place on the device
+      fit::RefineState st{std::move(iso), std::move(F), std::move(H)};
+      refine_channel(*refiner, sample, c, lay, weights, o.refine_iterations, st);
+      iso = std::move(st.iso);
+      F = std::move(st.F);
+      H = std::move(st.H);
+    }
+    std::copy(iso.begin(), iso.end(), m.iso(c, 0));
     store_factors(lay, F, H, m.factors(c));
   }
   m.fit.loss = to_string(o.loss);

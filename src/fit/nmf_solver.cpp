@@ -75,26 +75,40 @@ void NmfSolver::set_profiles(const std::vector<float>& P) {
   P_ = rt_.upload(P, CL_MEM_READ_ONLY);
 }
 
-void NmfSolver::set_isotropic(const std::vector<float>& iso, const RadialKnots& knots) {
-  if (knots.size() != S_ || iso.size() != std::size_t(lay_.points()) * S_)
-    throw Error("NmfSolver::set_isotropic: knots do not match the layout");
-  // Hat weights per window offset: (w0, w1, s) with G = w0 v[s] + w1 v[s + 1].
-  std::vector<cl_float> hat(std::size_t(lay_.K()) * 4, 0.0f);
-  const Window win = lay_.window();
-  for (int k = 0; k < lay_.K(); ++k) {
+std::vector<float> nmf_hat_table(const NmfLayout& lay, const RadialKnots& knots) {
+  std::vector<float> hat(std::size_t(lay.K()) * 4, 0.0f);
+  const Window win = lay.window();
+  for (int k = 0; k < lay.K(); ++k) {
     const RadialKnots::Hat h = knots.hat(std::hypot(double(win.dx(k)), double(win.dy(k))));
     hat[std::size_t(k) * 4] = h.w0;
     hat[std::size_t(k) * 4 + 1] = h.w1;
     hat[std::size_t(k) * 4 + 2] = static_cast<float>(h.s);
   }
-  hat_ = rt_.upload(hat, CL_MEM_READ_ONLY);
+  return hat;
+}
+
+std::vector<float> nmf_knot_grid(const NmfLayout& lay, const std::vector<float>& iso, int S) {
+  std::vector<float> grid(lay.knot_floats(S), 0.0f);
+  for (int s = 0; s < S; ++s)
+    for (int y = 0; y < lay.H; ++y)
+      for (int x = 0; x < lay.W; ++x)
+        grid[std::size_t(s) * lay.grid_plane() + lay.grid(x, y)] = iso[(std::size_t(y) * lay.W + x) * S + s];
+  return grid;
+}
+
+std::vector<float> nmf_point_grid(const NmfLayout& lay, const std::vector<float>& v) {
+  std::vector<float> grid(lay.grid_plane(), 0.0f);
+  for (int y = 0; y < lay.H; ++y)
+    for (int x = 0; x < lay.W; ++x) grid[lay.grid(x, y)] = v[std::size_t(y) * lay.W + x];
+  return grid;
+}
+
+void NmfSolver::set_isotropic(const std::vector<float>& iso, const RadialKnots& knots) {
+  if (knots.size() != S_ || iso.size() != std::size_t(lay_.points()) * S_)
+    throw Error("NmfSolver::set_isotropic: knots do not match the layout");
+  hat_ = rt_.upload(nmf_hat_table(lay_, knots), CL_MEM_READ_ONLY);
   // Knot planes on the zero-bordered grid (the H update reads the knots of neighbours).
-  std::vector<float> grid(lay_.knot_floats(S_), 0.0f);
-  for (int s = 0; s < S_; ++s)
-    for (int y = 0; y < lay_.H; ++y)
-      for (int x = 0; x < lay_.W; ++x)
-        grid[std::size_t(s) * lay_.grid_plane() + lay_.grid(x, y)] = iso[(std::size_t(y) * lay_.W + x) * S_ + s];
-  knots_ = rt_.upload(grid, CL_MEM_READ_ONLY);
+  knots_ = rt_.upload(nmf_knot_grid(lay_, iso, S_), CL_MEM_READ_ONLY);
 }
 
 void NmfSolver::set_loss(NmfLoss loss, double c_sparse) {

@@ -64,6 +64,13 @@ inline NmfLayout nmf_layout(int W, int H, int R, int T, const NmfTuning& tuning)
   return NmfLayout(W, H, R, T, tuning.vector_width, tuning.entry_block);
 }
 
+/// Hat weights of every window offset k as float4 (w0, w1, s, 0): G(|d_k|) = w0 v[s] + w1 v[s + 1].
+std::vector<float> nmf_hat_table(const NmfLayout& lay, const RadialKnots& knots);
+/// Knot values [i][s] as S planes on the zero-bordered factor grid, plus one zero plane.
+std::vector<float> nmf_knot_grid(const NmfLayout& lay, const std::vector<float>& iso, int S);
+/// A per-point array (W x H, row-major) as one plane of the factor grid.
+std::vector<float> nmf_point_grid(const NmfLayout& lay, const std::vector<float>& v);
+
 /// The windowed NMF of one channel on the device: the solver other parts of lucent (the fit, the
 /// editor's local refits) drive. Data and factors are in the NmfLayout given at construction.
 class NmfSolver {
@@ -78,6 +85,8 @@ class NmfSolver {
 
   /// Uploads the profile P (layout.entry_floats(); -1 off the sample). Replaces the previous one.
   void set_profiles(const std::vector<float>& P);
+  /// Frees the device copy of P (e.g. before the refinement allocates its own entry array).
+  void release_profiles() { P_ = cl::Buffer(); }
   /// Uploads the isotropic knots (points x S, [i][s]) onto the knot grid and the hat weights of
   /// every window offset: both updates form G from them (eq. 2).
   void set_isotropic(const std::vector<float>& iso, const RadialKnots& knots);

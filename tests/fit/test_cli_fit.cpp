@@ -2,10 +2,10 @@
 // and the bad-input paths (exit code, message naming the file, no half-written output).
 #include <catch2/catch.hpp>
 #include <cmath>
-#include <random>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <random>
 
 #include "fit_support.hpp"
 #include "lucent/fit.hpp"
@@ -60,11 +60,11 @@ TEST_CASE("fit: CLI fit and eval on a tiny atlas", "[fit][cli]") {
   REQUIRE(ind.code == 0);
   const auto ij = nlohmann::json::parse(ind.out)["independent"];
   CHECK(ij["noise_floor"]["l2_global"].get<double>() == 0.0);
-  CHECK(ij["models"][0]["l2_noise_free_estimate"].get<double>() ==
-        Approx(e["models"][0]["l2_global"].get<double>()));
+  CHECK(ij["models"][0]["l2_noise_free_estimate"].get<double>() == Approx(e["models"][0]["l2_global"].get<double>()));
   const std::string other = dir.file("other.exr"), recon2 = dir.file("recon2.exr");
   write_atlas(other, test::blocked_sample(9, 8, 2, 4));
-  const auto bad = test::run_cli("eval " + q(sample) + " " + q(ours) + " --independent " + q(other) + " --recon " + q(recon2));
+  const auto bad =
+      test::run_cli("eval " + q(sample) + " " + q(ours) + " --independent " + q(other) + " --recon " + q(recon2));
   CHECK(bad.code != 0);
   CHECK(bad.err.find("other.exr") != std::string::npos);
   CHECK_FALSE(std::filesystem::exists(recon2));
@@ -146,8 +146,8 @@ TEST_CASE("fit: noise_free_l2 removes independent noise from the error against a
     m.data()[n] *= 1.1f;
   }
   const double a = lucent::evaluate(d2, m).l2_global, floor = lucent::evaluate(d2, d1).l2_global;
-  CHECK(a > 0.2);  // the raw error is dominated by the noise...
+  CHECK(a > 0.2);                                                      // the raw error is dominated by the noise...
   CHECK(lucent::noise_free_l2(a, floor) == Approx(0.1).margin(0.01));  // ...the estimate is not
-  CHECK(lucent::noise_free_l2(0.1, 0.2) == 0.0);                         // within the noise
-  CHECK(std::isnan(lucent::noise_free_l2(1.0, 2.0)));                    // noise as large as the signal
+  CHECK(lucent::noise_free_l2(0.1, 0.2) == 0.0);                       // within the noise
+  CHECK(std::isnan(lucent::noise_free_l2(1.0, 2.0)));                  // noise as large as the signal
 }

@@ -122,6 +122,14 @@ void add_fit_command(CLI::App& app) {
                   "Step exponent omega of the multiplicative updates (1 = plain MU; D is checked)")
       ->capture_default_str()
       ->check(CLI::Range(1.0, 2.0));
+  cmd->add_option("--refine", a->fit.refine_iterations,
+                  "Iterations of the reconstruction-aware refinement of G, F, H after the NMF (0 = off)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100000));
+  cmd->add_option("--extrapolation", a->fit.extrapolation,
+                  "First exponent of the factor extrapolation at each objective evaluation (0 = off)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 4.0));
   cmd->add_option("--knots", a->fit.knots, "Radial knots of the isotropic term")
       ->capture_default_str()
       ->check(CLI::Range(2, 256));

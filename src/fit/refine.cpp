@@ -1,0 +1,142 @@
+// Host side of the reconstruction-aware refinement (kernels/nmf_refine.cl): targets and point
+// weights from the sample, the device buffers (double-buffered: the kernel reads neighbours of
+// what it writes) and the block updates F, H, knots.
+#include "fit/refine.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <string>
+
+#include "fit/profile.hpp"
+#include "lucent/error.hpp"
+
+namespace lucent::fit {
+
+std::vector<float> refine_point_weights(const Sample& sample) {
+  std::vector<float> w(std::size_t(sample.points()), 0.0f);
+  for (int i = 0; i < sample.points(); ++i) {
+    double e = 0;
+    for (int c = 0; c < kChannels; ++c)
+      for (int k = 0; k < sample.window_size(); ++k)
+        if (sample.valid(i, k)) e += std::max(0.0f, sample.at(c, i, k));
+    w[std::size_t(i)] = e > 0 ? static_cast<float>(1.0 / e) : 0.0f;
+  }
+  return w;
+}
+
+std::vector<float> refine_targets(const Sample& sample, int c, const NmfLayout& lay, const std::vector<float>& w) {
+  std::vector<float> beta(lay.entry_floats(), kNoEntry);
+  const Window win = sample.window();
+  const float* rd = sample.channel(c);
+  const std::size_t K = std::size_t(win.size());
+  for_each_valid_entry(lay, [&](int x, int y, int k, std::size_t e) {
+    const std::size_t i = std::size_t(sample.point(x, y));
+    const std::size_t o = std::size_t(sample.point(x + win.dx(k), y + win.dy(k)));
+    // The same two float products in both directions: beta is exactly symmetric.
+    const float a = w[i] * std::max(0.0f, rd[i * K + k]), b = w[o] * std::max(0.0f, rd[o * K + win.mirror(k)]);
+    beta[e] = 0.5f * (a + b);
+  });
+  return beta;
+}
+
+namespace {
+std::string options(const NmfLayout& lay, int S) {
+  char f[32];
+  std::snprintf(f, sizeof f, "%.9gf", kNmfFloor);
+  return "-DVW=" + std::to_string(lay.VW) + " -DTERMS=" + std::to_string(lay.T) + " -DFLOOR=" + f +
+         " -DGPLANE=" + std::to_string(lay.grid_plane()) + " -DS=" + std::to_string(S) +
+         " -DKNOT_FLOOR=" + std::to_string(kKnotFloor) + "f";
+}
+}  // namespace
+
+ReconRefiner::ReconRefiner(const Context& ctx, const NmfLayout& layout, const RadialKnots& knots,
+                           const NmfTuning* tuning)
+    : rt_(*ctx.runtime()), lay_(layout), knots_def_(knots), tune_(tuning ? *tuning : nmf_tuning(ctx)) {
+  k_ = rt_.kernel("nmf_refine.cl", "nmf_refine", options(lay_, knots.size()));
+  global_ = cl::Range(std::size_t((lay_.W + lay_.VW - 1) / lay_.VW), std::size_t(lay_.H));
+  local_ = cl::Range(std::size_t(tune_.local_x), std::size_t(tune_.local_y));
+  groups_ = cl::round_up(global_.x, local_.x) / local_.x * (cl::round_up(global_.y, local_.y) / local_.y);
+  partial_ = rt_.alloc(groups_ * sizeof(float));
+  hat_ = rt_.upload(nmf_hat_table(lay_, knots), CL_MEM_READ_ONLY);
+  for (cl::Buffer* b : {&F_, &H_, &out_}) {
+    *b = rt_.alloc(lay_.factor_floats() * sizeof(float));
+    rt_.fill_zero(*b);
+  }
+}
+
+void ReconRefiner::set_data(const std::vector<float>& beta, const std::vector<float>& weights) {
+  if (beta.size() != lay_.entry_floats() || weights.size() != std::size_t(lay_.points()))
+    throw Error("ReconRefiner::set_data: targets or weights do not match the layout");
+  B_ = cl::Buffer();
+  B_ = rt_.upload(beta, CL_MEM_READ_ONLY);
+  w_ = rt_.upload(nmf_point_grid(lay_, weights), CL_MEM_READ_ONLY);
+}
+
+void ReconRefiner::set_state(const RefineState& s) {
+  const int S = knots_def_.size();
+  if (s.iso.size() != std::size_t(lay_.points()) * S || s.F.size() != lay_.factor_floats() ||
+      s.H.size() != lay_.factor_floats())
+    throw Error("ReconRefiner::set_state: arrays do not match the layout");
+  const std::vector<float> grid = nmf_knot_grid(lay_, s.iso, S);
+  knots_ = rt_.upload(grid);
+  knots_out_ = rt_.upload(grid);  // same zero border and zero last plane
+  rt_.write(F_, s.F.data(), s.F.size() * sizeof(float));
+  rt_.write(H_, s.H.data(), s.H.size() * sizeof(float));
+}
+
+RefineState ReconRefiner::state() {
+  const int S = knots_def_.size();
+  RefineState s;
+  s.F.resize(lay_.factor_floats());
+  s.H.resize(lay_.factor_floats());
+  rt_.read(F_, s.F);
+  rt_.read(H_, s.H);
+  std::vector<float> grid(lay_.knot_floats(S));
+  rt_.read(knots_, grid);
+  s.iso.resize(std::size_t(lay_.points()) * S);
+  for (int y = 0; y < lay_.H; ++y)
+    for (int x = 0; x < lay_.W; ++x)
+      for (int k = 0; k < S; ++k)
+        s.iso[(std::size_t(y) * lay_.W + x) * S + k] = grid[std::size_t(k) * lay_.grid_plane() + lay_.grid(x, y)];
+  return s;
+}
+
+void ReconRefiner::launch(int mode, bool update_h) {
+  if (B_.bytes() == 0 || knots_.bytes() == 0) throw Error("ReconRefiner: set the data and the state first");
+  cl::Kernel& k = k_;
+  k.arg(0, B_).arg(1, w_).arg(2, knots_).arg(3, hat_).arg(4, update_h ? H_ : F_).arg(5, update_h ? F_ : H_);
+  k.arg(6, out_).arg(7, knots_out_);
+  const int geo[8] = {lay_.W, lay_.H, lay_.R, lay_.Wv, lay_.EB, lay_.Wp, lay_.left, lay_.top};
+  for (unsigned a = 0; a < 8; ++a) k.arg(8 + a, geo[a]);
+  k.arg(16, cl_int(update_h ? 1 : 0)).arg(17, cl_int(mode)).arg(18, partial_);
+  k.local(19, local_.x * local_.y * sizeof(float));
+  rt_.launch(k, global_, local_);
+}
+
+double ReconRefiner::sum_partials() {
+  std::vector<float> p(groups_);
+  rt_.read(partial_, p);
+  double s = 0;
+  for (float v : p) s += v;
+  return s;
+}
+
+double ReconRefiner::objective() {
+  launch(0, false);
+  return sum_partials();
+}
+
+double ReconRefiner::iterate(bool knots) {
+  launch(1, false);
+  std::swap(F_, out_);
+  launch(1, true);
+  std::swap(H_, out_);
+  if (knots) {
+    launch(2, false);
+    std::swap(knots_, knots_out_);
+  }
+  return objective();
+}
+
+}  // namespace lucent::fit

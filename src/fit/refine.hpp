@@ -1,0 +1,70 @@
+// Reconstruction-aware refinement (kernels/nmf_refine.cl): after the NMF, the knots of G and the
+// factors F, H are refined against the error of the reconstruction R^_d = sqrt(P^_xi(d) P^_xo(-d))
+// (eq. 3) itself, by multiplicative MM steps that never increase the objective, keep everything
+// non-negative and leave the model's form (and so its reciprocity) unchanged. Plus the
+// double-precision CPU references of the kernel.
+#pragma once
+#include <vector>
+
+#include "cl/runtime.hpp"
+#include "fit/nmf_layout.hpp"
+#include "fit/nmf_solver.hpp"
+#include "lucent/context.hpp"
+#include "lucent/model.hpp"
+#include "lucent/sample.hpp"
+
+namespace lucent::fit {
+
+/// Point weights of the refinement objective: 1 / (energy of the point's valid window, summed
+/// over channels), the normalisation of the Table-I error e(x_i); 0 for points without energy.
+std::vector<float> refine_point_weights(const Sample& sample);
+
+/// The targets beta_e = (w_i R_d(i, i+d) + w_o R_d(i+d, i)) / 2 of channel c in `lay`'s entry layout
+/// (kNoEntry where the exit is outside the sample). Symmetric: beta(i, d) == beta(i + d, -d).
+std::vector<float> refine_targets(const Sample& sample, int c, const NmfLayout& lay, const std::vector<float>& w);
+
+/// What the refinement of one channel works on (host arrays): targets and weights as above, the
+/// knot values [i][s] and F, H on the factor grid (NmfSolver::get_factors()).
+struct RefineState {
+  std::vector<float> iso, F, H;
+};
+
+class ReconRefiner {
+ public:
+  ReconRefiner(const Context& ctx, const NmfLayout& layout, const RadialKnots& knots,
+               const NmfTuning* tuning = nullptr);
+
+  /// Uploads the targets (layout.entry_floats()) and the point weights (W x H, row-major).
+  void set_data(const std::vector<float>& beta, const std::vector<float>& weights);
+  void set_state(const RefineState& s);
+  RefineState state();
+
+  /// J = sum_e Om_e (R^_e - m_e + m_e log(m_e / R^_e)) of the current state (see the kernel).
+  double objective();
+  /// One refinement iteration: F, then H, then (with `knots`) the knots of G; returns J after it.
+  double iterate(bool knots = true);
+
+ private:
+  void launch(int mode, bool update_h);
+  double sum_partials();
+
+  cl::Runtime& rt_;
+  NmfLayout lay_;
+  RadialKnots knots_def_;
+  NmfTuning tune_;
+  cl::Kernel k_;
+  cl::Buffer B_, w_, knots_, knots_out_, hat_, F_, H_, out_, partial_;
+  cl::Range global_, local_;
+  std::size_t groups_ = 0;
+};
+
+// ---- double-precision CPU references ---------------------------------------------------------
+
+/// J of `s` (beta, w as for set_data()).
+double reference_refine_objective(const NmfLayout& lay, const RadialKnots& knots, const std::vector<float>& beta,
+                                  const std::vector<float>& w, const RefineState& s);
+/// One block update of `s` in place: which = 0 (F), 1 (H) or 2 (the knots).
+void reference_refine_update(const NmfLayout& lay, const RadialKnots& knots, const std::vector<float>& beta,
+                             const std::vector<float>& w, RefineState& s, int which);
+
+}  // namespace lucent::fit
