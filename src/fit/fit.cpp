@@ -72,9 +72,9 @@ void store_factors(const fit::NmfLayout& lay, const std::vector<float>& F, const
 }
 
 // The reconstruction-aware refinement of one channel (src/fit/refine.hpp), in place.
-void refine_channel(fit::ReconRefiner& r, const Sample& sample, int c, const fit::NmfLayout& lay,
-                    const std::vector<float>& weights, int iterations, fit::RefineState& st) {
-  r.set_data(fit::refine_targets(sample, c, lay, weights), weights);
+void refine_channel(fit::ReconRefiner& r, const Sample& sample, int c, const std::vector<float>& weights,
+                    int iterations, fit::RefineState& st) {
+  r.set_data(sample, c, weights);
   r.set_state(st);
   for (int it = 0; it < iterations; ++it) r.iterate();
   st = r.state();
@@ -101,12 +101,13 @@ Model fit_model(const Context& ctx, const Sample& sample, const FitOptions& o, c
     weights = fit::refine_point_weights(sample);
   }
   for (int c = 0; c < kChannels; ++c) {
-    std::vector<float> P = fit::symmetric_profiles(sample, c, lay);
-    std::vector<float> iso = fit::fit_isotropic(lay, P, m.knots());
-    fit::clean_knots(iso, m.knot_count());
-    // The device forms q and w from P and the knots (eq. 2): one entry array per channel.
-    solver.set_profiles(P);
-    std::vector<float>().swap(P);  // one host entry array at a time
+    // P goes to the device in blocks of rows, the isotropic fit accumulating as it passes: the
+    // host never holds a whole entry array (peak memory: the sample and one array on the device).
+    solver.allocate_profiles();
+    std::vector<float> iso = fit::stream_profiles(
+        sample, c, lay, m.knots(),
+        [&](int y0, int y1, const std::vector<float>& rows) { solver.write_profile_rows(y0, y1, rows); });
+    // The device forms q and w from P and the knots (eq. 2).
     solver.set_isotropic(iso, m.knots());
     std::vector<float> F, H;
     fit::initial_factors(lay, o.seed, c, F, H);
@@ -118,7 +119,7 @@ Model fit_model(const Context& ctx, const Sample& sample, const FitOptions& o, c
     if (refiner) {
       solver.release_profiles();  // the refinement's targets take P's place on the device
       fit::RefineState st{std::move(iso), std::move(F), std::move(H)};
-      refine_channel(*refiner, sample, c, lay, weights, o.refine_iterations, st);
+      refine_channel(*refiner, sample, c, weights, o.refine_iterations, st);
       iso = std::move(st.iso);
       F = std::move(st.F);
       H = std::move(st.H);

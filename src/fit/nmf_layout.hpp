@@ -47,6 +47,9 @@ struct NmfLayout {
     return (block * K() + k) * EB + x % EB;
   }
 
+  /// Start of the entries of point row y: rows [y0, y1) are the range [row_begin(y0), row_begin(y1)).
+  std::size_t row_begin(int y) const { return std::size_t(y) * Wv * K(); }
+
   /// Floats of one plane of the factor grid, and of F or H (T planes).
   std::size_t grid_plane() const { return std::size_t(Wp) * Hp; }
   std::size_t factor_floats() const { return std::size_t(T) * grid_plane(); }
@@ -59,18 +62,24 @@ struct NmfLayout {
   std::size_t knot_floats(int S) const { return std::size_t(S + 1) * grid_plane(); }
 };
 
-/// Calls fn(x, y, k, e) for every window entry whose exit lies in the sample, point by point
-/// (k innermost); e = lay.entry(x, y, k).
+/// Calls fn(x, y, k, e) for every window entry of the point rows [y0, y1) whose exit lies in the
+/// sample, point by point (k innermost); e = lay.entry(x, y, k).
 template <class Fn>
-void for_each_valid_entry(const NmfLayout& lay, Fn&& fn) {
+void for_each_valid_entry_rows(const NmfLayout& lay, int y0, int y1, Fn&& fn) {
   const int R = lay.R, side = 2 * R + 1;
-  for (int y = 0; y < lay.H; ++y)
+  for (int y = y0; y < y1; ++y)
     for (int x = 0; x < lay.W; ++x)
       for (int dy = std::max(-R, -y); dy <= std::min(R, lay.H - 1 - y); ++dy)
         for (int dx = std::max(-R, -x); dx <= std::min(R, lay.W - 1 - x); ++dx) {
           const int k = (dy + R) * side + dx + R;
           fn(x, y, k, lay.entry(x, y, k));
         }
+}
+
+/// The same for every point row.
+template <class Fn>
+void for_each_valid_entry(const NmfLayout& lay, Fn&& fn) {
+  for_each_valid_entry_rows(lay, 0, lay.H, fn);
 }
 
 }  // namespace lucent::fit

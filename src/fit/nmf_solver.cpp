@@ -103,6 +103,18 @@ std::vector<float> nmf_point_grid(const NmfLayout& lay, const std::vector<float>
   return grid;
 }
 
+void NmfSolver::allocate_profiles() {
+  P_ = cl::Buffer();
+  P_ = rt_.alloc(lay_.entry_floats() * sizeof(float), CL_MEM_READ_ONLY);
+}
+
+void NmfSolver::write_profile_rows(int y0, int y1, const std::vector<float>& rows) {
+  const std::size_t begin = lay_.row_begin(y0), n = lay_.row_begin(y1) - begin;
+  if (P_.bytes() != lay_.entry_floats() * sizeof(float) || rows.size() != n || y0 < 0 || y1 > lay_.H)
+    throw Error("NmfSolver::write_profile_rows: rows do not match the layout");
+  rt_.write(P_, rows.data(), n * sizeof(float), begin * sizeof(float));
+}
+
 void NmfSolver::set_isotropic(const std::vector<float>& iso, const RadialKnots& knots) {
   if (knots.size() != S_ || iso.size() != std::size_t(lay_.points()) * S_)
     throw Error("NmfSolver::set_isotropic: knots do not match the layout");

@@ -85,6 +85,10 @@ class NmfSolver {
 
   /// Uploads the profile P (layout.entry_floats(); -1 off the sample). Replaces the previous one.
   void set_profiles(const std::vector<float>& P);
+  /// Allocates P on the device for row-block uploads (stream_profiles() with write_profile_rows()).
+  void allocate_profiles();
+  /// Writes point rows [y0, y1) of P (lay.row_begin(y1) - lay.row_begin(y0) floats).
+  void write_profile_rows(int y0, int y1, const std::vector<float>& rows);
   /// Frees the device copy of P (e.g. before the refinement allocates its own entry array).
   void release_profiles() { P_ = cl::Buffer(); }
   /// Uploads the isotropic knots (points x S, [i][s]) onto the knot grid and the hat weights of

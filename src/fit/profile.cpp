@@ -21,43 +21,94 @@ std::vector<RadialKnots::Hat> window_hats(const Window& win, const RadialKnots& 
   return h;
 }
 
-std::vector<float> symmetric_profiles(const Sample& sample, int c, const NmfLayout& lay) {
-  std::vector<float> P(lay.entry_floats(), kNoEntry);
+void symmetric_profile_rows(const Sample& sample, int c, const NmfLayout& lay, int y0, int y1, float* out) {
+  const std::size_t base = lay.row_begin(y0);
+  std::fill(out, out + (lay.row_begin(y1) - base), kNoEntry);
   const Window win = sample.window();
   const float* rd = sample.channel(c);
   const std::size_t K = win.size();
-  for_each_valid_entry(lay, [&](int x, int y, int k, std::size_t e) {
+  for_each_valid_entry_rows(lay, y0, y1, [&](int x, int y, int k, std::size_t e) {
     const std::size_t i = std::size_t(sample.point(x, y));
     const std::size_t o = std::size_t(sample.point(x + win.dx(k), y + win.dy(k)));
     // Step 1: R_s = (R_d(xi,xo) + R_d(xo,xi)) / 2; float + is commutative, so P stays symmetric.
-    P[e] = std::max(0.0f, 0.5f * (rd[i * K + k] + rd[o * K + win.mirror(k)]));
+    out[e - base] = std::max(0.0f, 0.5f * (rd[i * K + k] + rd[o * K + win.mirror(k)]));
   });
+}
+
+std::vector<float> symmetric_profiles(const Sample& sample, int c, const NmfLayout& lay) {
+  std::vector<float> P(lay.entry_floats());
+  symmetric_profile_rows(sample, c, lay, 0, lay.H, P.data());
   return P;
 }
 
-std::vector<float> fit_isotropic(const NmfLayout& lay, const std::vector<float>& P, const RadialKnots& knots) {
-  const int S = knots.size(), N = lay.W * lay.H;
-  const auto hats = window_hats(lay.window(), knots);
-  // Normal equations of the hat basis are tridiagonal: diagonal, first off-diagonal, right side.
-  std::vector<double> diag(std::size_t(N) * S, 0.0), off(std::size_t(N) * S, 0.0), rhs(std::size_t(N) * S, 0.0);
-  for_each_valid_entry(lay, [&](int x, int y, int k, std::size_t e) {
-    const RadialKnots::Hat h = hats[k];
-    const std::size_t b = (std::size_t(y) * lay.W + x) * S + h.s;
-    const double p = P[e];
-    diag[b] += double(h.w0) * h.w0;
-    diag[b + 1] += double(h.w1) * h.w1;
-    off[b] += double(h.w0) * h.w1;
-    rhs[b] += h.w0 * p;
-    rhs[b + 1] += h.w1 * p;
-  });
-  std::vector<float> iso(std::size_t(N) * S);
-  TridiagonalNnls nnls;
-  std::vector<double> g(static_cast<std::size_t>(S));
-  for (int i = 0; i < N; ++i) {
-    const std::size_t b = std::size_t(i) * S;
-    nnls.solve(S, diag.data() + b, off.data() + b, rhs.data() + b, g.data());
-    for (int s = 0; s < S; ++s) iso[b + s] = static_cast<float>(g[s]);
+namespace {
+
+// Normal equations of the hat basis per point, tridiagonal: diagonal, first off-diagonal, right side.
+struct IsotropicNormal {
+  int S;
+  std::vector<RadialKnots::Hat> hats;
+  std::vector<double> diag, off, rhs;
+  IsotropicNormal(const NmfLayout& lay, const RadialKnots& knots)
+      : S(knots.size()),
+        hats(window_hats(lay.window(), knots)),
+        diag(std::size_t(lay.points()) * S, 0.0),
+        off(std::size_t(lay.points()) * S, 0.0),
+        rhs(std::size_t(lay.points()) * S, 0.0) {}
+  // Adds the entries of the point rows [y0, y1); P points at entry lay.row_begin(y0).
+  void add(const NmfLayout& lay, int y0, int y1, const float* P) {
+    const std::size_t base = lay.row_begin(y0);
+    for_each_valid_entry_rows(lay, y0, y1, [&](int x, int y, int k, std::size_t e) {
+      const RadialKnots::Hat h = hats[k];
+      const std::size_t b = (std::size_t(y) * lay.W + x) * S + h.s;
+      const double p = P[e - base];
+      diag[b] += double(h.w0) * h.w0;
+      diag[b + 1] += double(h.w1) * h.w1;
+      off[b] += double(h.w0) * h.w1;
+      rhs[b] += h.w0 * p;
+      rhs[b + 1] += h.w1 * p;
+    });
   }
+  std::vector<float> solve() const {
+    const std::size_t N = diag.size() / std::size_t(S);
+    std::vector<float> iso(diag.size());
+    TridiagonalNnls nnls;
+    std::vector<double> g(static_cast<std::size_t>(S));
+    for (std::size_t i = 0; i < N; ++i) {
+      const std::size_t b = i * S;
+      nnls.solve(S, diag.data() + b, off.data() + b, rhs.data() + b, g.data());
+      for (int s = 0; s < S; ++s) iso[b + s] = static_cast<float>(g[s]);
+    }
+    return iso;
+  }
+};
+
+}  // namespace
+
+std::vector<float> fit_isotropic(const NmfLayout& lay, const std::vector<float>& P, const RadialKnots& knots) {
+  IsotropicNormal n(lay, knots);
+  n.add(lay, 0, lay.H, P.data());
+  return n.solve();
+}
+
+int stream_rows(const NmfLayout& lay) {
+  const std::size_t row = std::max<std::size_t>(1, lay.row_begin(1)) * sizeof(float);
+  return int(std::max<std::size_t>(1, (std::size_t(4) << 20) / row));
+}
+
+std::vector<float> stream_profiles(const Sample& sample, int c, const NmfLayout& lay, const RadialKnots& knots,
+                                   const std::function<void(int, int, const std::vector<float>&)>& sink, int rows) {
+  IsotropicNormal n(lay, knots);
+  if (rows <= 0) rows = stream_rows(lay);
+  std::vector<float> block;
+  for (int y0 = 0; y0 < lay.H; y0 += rows) {
+    const int y1 = std::min(lay.H, y0 + rows);
+    block.resize(lay.row_begin(y1) - lay.row_begin(y0));
+    symmetric_profile_rows(sample, c, lay, y0, y1, block.data());
+    n.add(lay, y0, y1, block.data());
+    sink(y0, y1, block);
+  }
+  std::vector<float> iso = n.solve();
+  clean_knots(iso, knots.size());
   return iso;
 }
 

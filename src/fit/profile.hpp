@@ -3,6 +3,7 @@
 // and weights built from them. Everything is per channel, in the NmfLayout entry planes.
 #pragma once
 #include <chrono>
+#include <functional>
 #include <vector>
 
 #include "fit/nmf_layout.hpp"
@@ -23,10 +24,23 @@ constexpr float kNoEntry = -1.0f;
 /// elsewhere. Negative values (only possible through the API) count as 0. Exactly symmetric:
 /// P(i, k) == P(i + d_k, mirror k) bit for bit, which kernels/nmf.cl relies on.
 std::vector<float> symmetric_profiles(const Sample& sample, int c, const NmfLayout& lay);
+/// The point rows [y0, y1) of symmetric_profiles() into `out` (from entry lay.row_begin(y0) on).
+void symmetric_profile_rows(const Sample& sample, int c, const NmfLayout& lay, int y0, int y1, float* out);
 
 /// Knot values of the isotropic term of every point, [i][s]: the non-negative least-squares fit of
 /// the piecewise-linear radial function G(x, x+d) = P_x(|d|) to P_x(d) over the valid window.
 std::vector<float> fit_isotropic(const NmfLayout& lay, const std::vector<float>& P, const RadialKnots& knots);
+
+/// Builds the symmetric profile of channel c in blocks of point rows (a few MB each), hands every
+/// block to sink(y0, y1, rows) (the device upload) and returns the isotropic knots fitted to it
+/// (as fit_isotropic(), cleaned as clean_knots()): the whole entry array never sits on the host.
+/// `rows` overrides the block height (0: stream_rows()).
+std::vector<float> stream_profiles(const Sample& sample, int c, const NmfLayout& lay, const RadialKnots& knots,
+                                   const std::function<void(int y0, int y1, const std::vector<float>& rows)>& sink,
+                                   int rows = 0);
+
+/// Point rows per block of the streamed entry arrays (about 4 MB per block).
+int stream_rows(const NmfLayout& lay);
 
 /// Knot values below this fraction of a point's largest one are set to 0: such a G carries no
 /// energy, and dividing P by it (the residual Q = P / G) would only amplify noise.

@@ -3,6 +3,7 @@
 // what it writes) and the block updates F, H, knots.
 #include "fit/refine.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -26,18 +27,25 @@ std::vector<float> refine_point_weights(const Sample& sample) {
 }
 
 std::vector<float> refine_targets(const Sample& sample, int c, const NmfLayout& lay, const std::vector<float>& w) {
-  std::vector<float> beta(lay.entry_floats(), kNoEntry);
+  std::vector<float> beta(lay.entry_floats());
+  refine_target_rows(sample, c, lay, w, 0, lay.H, beta.data());
+  return beta;
+}
+
+void refine_target_rows(const Sample& sample, int c, const NmfLayout& lay, const std::vector<float>& w, int y0, int y1,
+                        float* beta) {
+  const std::size_t base = lay.row_begin(y0);
+  std::fill(beta, beta + (lay.row_begin(y1) - base), kNoEntry);
   const Window win = sample.window();
   const float* rd = sample.channel(c);
   const std::size_t K = std::size_t(win.size());
-  for_each_valid_entry(lay, [&](int x, int y, int k, std::size_t e) {
+  for_each_valid_entry_rows(lay, y0, y1, [&](int x, int y, int k, std::size_t e) {
     const std::size_t i = std::size_t(sample.point(x, y));
     const std::size_t o = std::size_t(sample.point(x + win.dx(k), y + win.dy(k)));
     // The same two float products in both directions: beta is exactly symmetric.
     const float a = w[i] * std::max(0.0f, rd[i * K + k]), b = w[o] * std::max(0.0f, rd[o * K + win.mirror(k)]);
-    beta[e] = 0.5f * (a + b);
+    beta[e - base] = 0.5f * (a + b);
   });
-  return beta;
 }
 
 namespace {
@@ -70,6 +78,21 @@ void ReconRefiner::set_data(const std::vector<float>& beta, const std::vector<fl
     throw Error("ReconRefiner::set_data: targets or weights do not match the layout");
   B_ = cl::Buffer();
   B_ = rt_.upload(beta, CL_MEM_READ_ONLY);
+  w_ = rt_.upload(nmf_point_grid(lay_, weights), CL_MEM_READ_ONLY);
+}
+
+void ReconRefiner::set_data(const Sample& sample, int c, const std::vector<float>& weights) {
+  if (weights.size() != std::size_t(lay_.points())) throw Error("ReconRefiner::set_data: weights do not match");
+  B_ = cl::Buffer();
+  B_ = rt_.alloc(lay_.entry_floats() * sizeof(float), CL_MEM_READ_ONLY);
+  const int rows = stream_rows(lay_);
+  std::vector<float> block;
+  for (int y0 = 0; y0 < lay_.H; y0 += rows) {
+    const int y1 = std::min(lay_.H, y0 + rows);
+    block.resize(lay_.row_begin(y1) - lay_.row_begin(y0));
+    refine_target_rows(sample, c, lay_, weights, y0, y1, block.data());
+    rt_.write(B_, block.data(), block.size() * sizeof(float), lay_.row_begin(y0) * sizeof(float));
+  }
   w_ = rt_.upload(nmf_point_grid(lay_, weights), CL_MEM_READ_ONLY);
 }
 

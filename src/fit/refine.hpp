@@ -22,6 +22,9 @@ std::vector<float> refine_point_weights(const Sample& sample);
 /// The targets beta_e = (w_i R_d(i, i+d) + w_o R_d(i+d, i)) / 2 of channel c in `lay`'s entry layout
 /// (kNoEntry where the exit is outside the sample). Symmetric: beta(i, d) == beta(i + d, -d).
 std::vector<float> refine_targets(const Sample& sample, int c, const NmfLayout& lay, const std::vector<float>& w);
+/// The point rows [y0, y1) of refine_targets() into `out` (from entry lay.row_begin(y0) on).
+void refine_target_rows(const Sample& sample, int c, const NmfLayout& lay, const std::vector<float>& w, int y0, int y1,
+                        float* out);
 
 /// What the refinement of one channel works on (host arrays): targets and weights as above, the
 /// knot values [i][s] and F, H on the factor grid (NmfSolver::get_factors()).
@@ -36,6 +39,9 @@ class ReconRefiner {
 
   /// Uploads the targets (layout.entry_floats()) and the point weights (W x H, row-major).
   void set_data(const std::vector<float>& beta, const std::vector<float>& weights);
+  /// The same without the whole target array on the host: targets of channel c built and
+  /// uploaded in blocks of point rows.
+  void set_data(const Sample& sample, int c, const std::vector<float>& weights);
   void set_state(const RefineState& s);
   RefineState state();
 

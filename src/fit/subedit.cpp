@@ -1,7 +1,8 @@
 // The SubEdit baseline (Song et al. 2009; paper §III-B): R_d(xi, xo) ~ sqrt(P_xi(r) P_xo(r)), fitted
 // by its own least squares. With u_x = sqrt(P_x) piecewise linear on the knots the model is
 // u_xi(r) u_xo(r), linear in u_xi for fixed neighbours: alternating NNLS (block Gauss-Seidel over
-// points, each block an exact NNLS solve, so the squared error never grows except for the d = 0 term).
+// points, each block an exact NNLS solve, so the squared error never grows except for the d = 0 term),
+// in bands of rows that run on all host threads.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -9,6 +10,7 @@
 #include <string>
 
 #include "fit/nnls.hpp"
+#include "fit/parallel.hpp"
 #include "fit/profile.hpp"
 #include "lucent/error.hpp"
 #include "lucent/fit.hpp"
@@ -17,50 +19,116 @@ namespace lucent {
 
 namespace {
 
-double interp(const float* v, const RadialKnots::Hat& h) {
-  return double(h.w0) * v[h.s] + double(h.w1) * v[h.s + 1];
+// The window offsets grouped by the hat segment [r_s, r_s+1] their radius falls in, so that a
+// point's normal equations accumulate segment by segment in registers. Per offset: dx, dy, its
+// entry's distance from the point's first entry (k EB) and its knots' from the point's (du).
+struct Offset {
+  int dx, dy;
+  std::ptrdiff_t pk, du;
+  double w0, w1;
+};
+struct Segment {
+  int s;
+  std::vector<Offset> offsets;
+};
+
+std::vector<Segment> segments(const fit::NmfLayout& lay, const std::vector<RadialKnots::Hat>& hats, int S) {
+  const Window win = lay.window();
+  std::vector<Segment> out;
+  for (int k = 0; k < win.size(); ++k) {
+    const RadialKnots::Hat& h = hats[k];
+    if (h.w0 == 0 && h.w1 == 0) continue;  // beyond the last knot
+    auto it = std::find_if(out.begin(), out.end(), [&](const Segment& g) { return g.s == h.s; });
+    if (it == out.end()) it = out.insert(out.end(), Segment{h.s, {}});
+    const std::ptrdiff_t du = (std::ptrdiff_t(win.dy(k)) * lay.W + win.dx(k)) * S;
+    it->offsets.push_back({win.dx(k), win.dy(k), std::ptrdiff_t(k) * lay.EB, du, h.w0, h.w1});
+  }
+  return out;
 }
 
-// One Gauss-Seidel sweep over the points of one channel; u is [i][s] (updated in place).
-// Returns the squared error of the profiles before each point's update. The normal equations of a
-// point are tridiagonal (each entry touches the knots s and s + 1 of its hat): a banded NNLS.
-double sweep(const fit::NmfLayout& lay, const std::vector<float>& P, const std::vector<RadialKnots::Hat>& hats, int S,
-             std::vector<float>& u) {
-  const Window win = lay.window();
-  const int centre = win.index(0, 0);
-  const std::size_t n = static_cast<std::size_t>(S);
-  std::vector<double> diag(n), off(n), b(n), prev(n), v(n);
+// The block update of point (x, y): the NNLS of its knots u_x for fixed neighbours. The normal
+// equations are tridiagonal (each entry touches the knots s and s + 1 of its hat): a banded NNLS.
+// Returns the squared error of the point's profile before the update.
+struct PointUpdate {
+  const fit::NmfLayout& lay;
+  const std::vector<float>& P;
+  const std::vector<Segment>& segs;
+  int S;
+  std::vector<double> diag, off, b, prev, v;
   fit::TridiagonalNnls nnls;
-  double sse = 0;
-  for (int y = 0; y < lay.H; ++y)
-    for (int x = 0; x < lay.W; ++x) {
-      float* ui = u.data() + (std::size_t(y) * lay.W + x) * S;
-      std::fill(diag.begin(), diag.end(), 0.0);
-      std::fill(off.begin(), off.end(), 0.0);
-      std::fill(b.begin(), b.end(), 0.0);
-      for (int dy = std::max(-lay.R, -y); dy <= std::min(lay.R, lay.H - 1 - y); ++dy)
-        for (int dx = std::max(-lay.R, -x); dx <= std::min(lay.R, lay.W - 1 - x); ++dx) {
-          const int k = win.index(dx, dy);
-          const RadialKnots::Hat& h = hats[k];
-          if (h.w0 == 0 && h.w1 == 0) continue;
-          // At d = 0 the model is u_i(0)^2: linearised around the current u_i (a fixed point is exact).
-          const double uo =
-              k == centre ? interp(ui, h) : interp(u.data() + (std::size_t(y + dy) * lay.W + x + dx) * S, h);
-          const double p = P[lay.entry(x, y, k)];
-          const double a0 = h.w0 * uo, a1 = h.w1 * uo;
-          const double e = p - interp(ui, h) * uo;
-          sse += e * e;
-          diag[h.s] += a0 * a0;
-          diag[h.s + 1] += a1 * a1;
-          off[h.s] += a0 * a1;
-          b[h.s] += a0 * p;
-          b[h.s + 1] += a1 * p;
+
+  PointUpdate(const fit::NmfLayout& l, const std::vector<float>& p, const std::vector<Segment>& g, int knots)
+      : lay(l), P(p), segs(g), S(knots) {
+    for (auto* a : {&diag, &off, &b, &prev, &v}) a->resize(static_cast<std::size_t>(S));
+  }
+
+  double operator()(int x, int y, std::vector<float>& u) {
+    float* ui = u.data() + (std::size_t(y) * lay.W + x) * S;
+    const float* Pp = P.data() + lay.entry(x, y, 0);
+    const bool interior = x >= lay.R && y >= lay.R && x + lay.R < lay.W && y + lay.R < lay.H;
+    std::fill(diag.begin(), diag.end(), 0.0);
+    std::fill(off.begin(), off.end(), 0.0);
+    std::fill(b.begin(), b.end(), 0.0);
+    double sse = 0;
+    for (const Segment& g : segs) {
+      double d0 = 0, d1 = 0, o = 0, b0 = 0, b1 = 0;
+      const double ui0 = ui[g.s], ui1 = ui[g.s + 1];
+      for (const Offset& f : g.offsets) {
+        if (!interior) {
+          const int xo = x + f.dx, yo = y + f.dy;
+          if (xo < 0 || yo < 0 || xo >= lay.W || yo >= lay.H) continue;
         }
-      for (int s = 0; s < S; ++s) prev[s] = ui[s];
-      nnls.solve(S, diag.data(), off.data(), b.data(), v.data(), prev.data());
-      for (int s = 0; s < S; ++s) ui[s] = static_cast<float>(v[s]);
+        const double w0 = f.w0, w1 = f.w1;
+        // At d = 0 (du = 0) the model is u_i(0)^2: linearised around the current u_i (a fixed
+        // point is exact).
+        const float* uo = ui + f.du;
+        const double vo = w0 * uo[g.s] + w1 * uo[g.s + 1];
+        const double p = Pp[f.pk];
+        const double a0 = w0 * vo, a1 = w1 * vo;
+        const double e = p - (w0 * ui0 + w1 * ui1) * vo;
+        sse += e * e;
+        d0 += a0 * a0;
+        d1 += a1 * a1;
+        o += a0 * a1;
+        b0 += a0 * p;
+        b1 += a1 * p;
+      }
+      diag[g.s] += d0;
+      diag[g.s + 1] += d1;
+      off[g.s] += o;
+      b[g.s] += b0;
+      b[g.s + 1] += b1;
     }
-  return sse;
+    for (int s = 0; s < S; ++s) prev[s] = ui[s];
+    nnls.solve(S, diag.data(), off.data(), b.data(), v.data(), prev.data());
+    for (int s = 0; s < S; ++s) ui[s] = static_cast<float>(v[s]);
+    return sse;
+  }
+};
+
+// One Gauss-Seidel sweep over the points of one channel; u is [i][s] (updated in place). Rows go
+// in bands of R + 1: first the even bands, then the odd ones. Points of two bands of one parity
+// are more than R rows apart, so they never read each other's knots: the bands of a phase run on
+// all host threads, and the result does not depend on the thread count. Returns the squared
+// error of the profiles before each point's update.
+double sweep(const fit::NmfLayout& lay, const std::vector<float>& P, const std::vector<Segment>& segs, int S,
+             std::vector<float>& u) {
+  const int band = lay.R + 1, bands = (lay.H + band - 1) / band;
+  std::vector<double> sse(static_cast<std::size_t>(bands), 0.0);
+  for (int phase = 0; phase < 2; ++phase) {
+    const std::size_t n = std::size_t((bands - phase + 1) / 2);
+    fit::parallel_ranges(n, fit::host_threads(), [&](std::size_t begin, std::size_t end, int) {
+      PointUpdate update(lay, P, segs, S);
+      for (std::size_t j = begin; j < end; ++j) {
+        const int bnd = phase + 2 * int(j);
+        for (int y = bnd * band; y < std::min(lay.H, (bnd + 1) * band); ++y)
+          for (int x = 0; x < lay.W; ++x) sse[std::size_t(bnd)] += update(x, y, u);
+      }
+    });
+  }
+  double total = 0;
+  for (double v : sse) total += v;
+  return total;
 }
 
 std::string status(int c, int sweep_no, double sse) {
@@ -82,6 +150,7 @@ Model fit_subedit(const Sample& sample, const SubEditOptions& o, const ProgressF
   const fit::NmfLayout lay(sample.width(), sample.height(), sample.radius(), 0);
   const int S = m.knot_count();
   const auto hats = fit::window_hats(lay.window(), m.knots());
+  const std::vector<Segment> segs = segments(lay, hats, S);
   for (int c = 0; c < kChannels; ++c) {
     const std::vector<float> P = fit::symmetric_profiles(sample, c, lay);
     // Start from each point's own isotropic fit: u = sqrt(P_x(r)).
@@ -90,7 +159,7 @@ Model fit_subedit(const Sample& sample, const SubEditOptions& o, const ProgressF
     double prev = 0;
     int n = 0;
     for (n = 1; n <= o.sweeps; ++n) {
-      const double sse = sweep(lay, P, hats, S, u);
+      const double sse = sweep(lay, P, segs, S, u);
       if (progress) progress((c + double(n) / std::max(o.sweeps, 1)) / kChannels, status(c, n, sse));
       if (n > 1 && std::fabs(prev - sse) <= o.tolerance * prev) break;
       prev = sse;

@@ -221,3 +221,25 @@ TEST_CASE("fit: the over-relaxed fit reports a non-increasing objective per chan
     }
   }
 }
+
+TEST_CASE("fit: streamed profiles and isotropic fit equal the whole-array ones", "[fit]") {
+  const Sample s = test::blocked_sample(11, 9, 3, 4);
+  const fit::NmfLayout lay(s.width(), s.height(), s.radius(), 2, 4);
+  const RadialKnots knots = RadialKnots::for_window(6, s.radius());
+  const std::vector<float> P = fit::symmetric_profiles(s, 2, lay);
+  std::vector<float> iso = fit::fit_isotropic(lay, P, knots);
+  fit::clean_knots(iso, knots.size());
+  std::vector<float> streamed(P.size(), 0.0f);
+  int blocks = 0;
+  const std::vector<float> iso_s = fit::stream_profiles(
+      s, 2, lay, knots,
+      [&](int y0, int y1, const std::vector<float>& rows) {
+        REQUIRE(rows.size() == lay.row_begin(y1) - lay.row_begin(y0));
+        std::copy(rows.begin(), rows.end(), streamed.begin() + std::ptrdiff_t(lay.row_begin(y0)));
+        ++blocks;
+      },
+      2);
+  CHECK(blocks == 5);  // 9 rows in blocks of 2
+  CHECK(streamed == P);
+  CHECK(iso_s == iso);
+}
