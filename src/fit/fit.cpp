@@ -78,6 +78,7 @@ void refine_channel(fit::ReconRefiner& r, const Sample& sample, int c, const std
   r.set_state(st);
   for (int it = 0; it < iterations; ++it) r.iterate();
   st = r.state();
+  r.release_data();  // one entry array on the device at any time
 }
 
 }  // namespace

@@ -42,6 +42,8 @@ class ReconRefiner {
   /// The same without the whole target array on the host: targets of channel c built and
   /// uploaded in blocks of point rows.
   void set_data(const Sample& sample, int c, const std::vector<float>& weights);
+  /// Frees the device copy of the targets (before the next channel's NMF allocates its P).
+  void release_data() { B_ = cl::Buffer(); }
   void set_state(const RefineState& s);
   RefineState state();
 
