@@ -71,51 +71,39 @@ struct Stats {
 namespace {
 
 // Table-I statistics of |R - R^| where rd_hat(c) returns recon(i, k, o), R^ at a valid entry.
-// With `reciprocal` (a model: R^(i, o) == R^(o, i) exactly) each pair is reconstructed once and
-// scored against both R_d(i, o) and R_d(o, i).
 template <class Recon>
-ModelErrors error_stats(const Sample& sample, bool reciprocal, Recon&& rd_hat) {
-  const int N = sample.points(), K = sample.window_size();
+ModelErrors error_stats(const Sample& sample, Recon&& rd_hat) {
+  const int N = sample.points(), W = sample.width(), H = sample.height(), R = sample.radius();
   const Window win = sample.window();
-  const int centre = win.index(0, 0);
   const std::size_t cells = std::size_t(N) * kChannels;
-  // Per point and channel: sum |R - R^|, sum R, sum (R - R^)^2, sum R^2. One set per host thread
-  // (a reciprocal pair also scores its exit point, which another thread may own), added at the end.
-  struct Sums {
-    std::vector<double> abs_err, energy, sq_err, sq;
-  };
-  const int workers = fit::host_threads();
-  std::vector<Sums> sums(static_cast<std::size_t>(workers));
-  const auto recon = std::array<decltype(rd_hat(0)), kChannels>{rd_hat(0), rd_hat(1), rd_hat(2)};
-  fit::parallel_ranges(std::size_t(N), workers, [&](std::size_t begin, std::size_t end, int w) {
-    Sums& a = sums[std::size_t(w)];
-    for (auto* v : {&a.abs_err, &a.energy, &a.sq_err, &a.sq}) v->assign(cells, 0.0);
-    const auto score = [&](int c, int i, int k, double rh) {
-      const std::size_t b = std::size_t(i) * kChannels + c;
-      const double r = sample.at(c, i, k), e = r - rh;
-      a.abs_err[b] += std::fabs(e);
-      a.energy[b] += std::fabs(r);
-      a.sq_err[b] += e * e;
-      a.sq[b] += r * r;
-    };
-    for (int c = 0; c < kChannels; ++c)
-      for (int i = int(begin); i < int(end); ++i)
-        for (int k = reciprocal ? centre : 0; k < K; ++k) {
-          const int o = sample.exit_point(i, k);
-          if (o < 0) continue;
-          const double rh = recon[c](i, k, o);
-          score(c, i, k, rh);
-          if (reciprocal && k != centre) score(c, o, win.mirror(k), rh);
-        }
-  });
+  // Per point and channel: sum |R - R^|, sum R, sum (R - R^)^2, sum R^2, each point's window on
+  // one host thread in local sums (a model's R^ is reciprocal bit for bit, so evaluating each
+  // pair from both ends gives the same values without scattered updates of the exit point).
   std::vector<double> abs_err(cells, 0.0), energy(cells, 0.0), sq_err(cells, 0.0), sq(cells, 0.0);
-  for (const Sums& a : sums)
-    for (std::size_t b = 0; b < cells; ++b) {
-      abs_err[b] += a.abs_err[b];
-      energy[b] += a.energy[b];
-      sq_err[b] += a.sq_err[b];
-      sq[b] += a.sq[b];
+  const auto recon = std::array<decltype(rd_hat(0)), kChannels>{rd_hat(0), rd_hat(1), rd_hat(2)};
+  fit::parallel_ranges(std::size_t(N), fit::host_threads(), [&](std::size_t begin, std::size_t end, int) {
+    for (int i = int(begin); i < int(end); ++i) {
+      const int x = i % W, y = i / W;
+      for (int c = 0; c < kChannels; ++c) {
+        const float* rd = sample.channel(c) + std::size_t(i) * win.size();
+        double ae = 0, en = 0, se = 0, s2 = 0;
+        for (int dy = std::max(-R, -y); dy <= std::min(R, H - 1 - y); ++dy)
+          for (int dx = std::max(-R, -x); dx <= std::min(R, W - 1 - x); ++dx) {
+            const int k = win.index(dx, dy), o = i + dy * W + dx;
+            const double r = rd[k], e = r - recon[c](i, k, o);
+            ae += std::fabs(e);
+            en += std::fabs(r);
+            se += e * e;
+            s2 += r * r;
+          }
+        const std::size_t b = std::size_t(i) * kChannels + c;
+        abs_err[b] = ae;
+        energy[b] = en;
+        sq_err[b] = se;
+        sq[b] = s2;
+      }
     }
+  });
   ModelErrors out;
   Stats l1, l2;
   std::array<Stats, kChannels> l1c;
@@ -155,7 +143,7 @@ ModelErrors error_stats(const Sample& sample, bool reciprocal, Recon&& rd_hat) {
 
 ModelErrors evaluate(const Sample& sample, const Model& model) {
   check_geometry(sample, model);
-  return error_stats(sample, true, [&](int c) {
+  return error_stats(sample, [&](int c) {
     return [recon = std::make_shared<fit::ChannelRecon>(model, c)](int i, int k, int o) { return recon->rd(i, k, o); };
   });
 }
@@ -163,7 +151,7 @@ ModelErrors evaluate(const Sample& sample, const Model& model) {
 ModelErrors evaluate(const Sample& sample, const Sample& other) {
   if (sample.width() != other.width() || sample.height() != other.height() || sample.radius() != other.radius())
     throw InputError("", "", "the two samples differ in size or window radius");
-  return error_stats(sample, false,
+  return error_stats(sample,
                      [&](int c) { return [&other, c](int i, int k, int) { return double(other.at(c, i, k)); }; });
 }
 
