@@ -75,6 +75,41 @@ struct FitTracePoint {
 Model fit_model(const Context& ctx, const Sample& sample, const FitOptions& options = {},
                 const ProgressFn& progress = {}, std::vector<FitTracePoint>* trace = nullptr);
 
+/// One term count tried by fit_auto_terms().
+struct TermsCurvePoint {
+  int terms = 0;
+  double l1_avg = 0;              ///< Table-I average L1 against the fitted sample
+  double l1_avg_independent = 0;  ///< against the independent acquisition (0 without one)
+  double seconds = 0;             ///< fit time
+};
+
+/// What fit_auto_terms() chose, the curve it used, and the chosen model.
+struct TermsChoice {
+  int terms = 0;
+  std::string rule;  ///< "target-error" or "independent"
+  std::vector<TermsCurvePoint> curve;
+  Model model;
+};
+
+/// Options of fit_auto_terms(): at least one of a target error and an independent acquisition.
+struct AutoTermsOptions {
+  /// Smallest T whose average L1 against the fitted sample is <= this (ignored when <= 0).
+  double target_error = 0;
+  /// With an independent acquisition (other seed, same photons): T where its average L1 stops
+  /// improving by more than `min_gain` (relative) from one tried T to the next (more terms fit
+  /// noise): the smallest T within min_gain of the best one seen.
+  const Sample* independent = nullptr;
+  double min_gain = 0.005;
+  int max_terms = 64;
+};
+
+/// `lucent fit --terms auto`: fits T = 1, 2, 4, 8, 12, 16, 24, 32, 48, 64 (up to max_terms) with
+/// `base`'s other options, and with a target error bisects between the last T that missed it
+/// and the first that met it. Throws InputError when neither rule is given, the independent
+/// sample's geometry differs, or no T up to max_terms meets the target.
+TermsChoice fit_auto_terms(const Context& ctx, const Sample& sample, const FitOptions& base,
+                           const AutoTermsOptions& options, const ProgressFn& progress = {});
+
 struct SubEditOptions {
   int samples = 8;          ///< radial knots per point and channel (raise it to match our storage)
   int sweeps = 30;          ///< cap on alternating-NNLS sweeps over all points

@@ -23,7 +23,10 @@ namespace lucent::cli {
 namespace {
 
 struct FitArgs {
-  std::string sample, output, subedit;
+  std::string sample, output, subedit, independent;
+  std::string terms;  // a number, or "auto"
+  double target_error = 0;
+  int max_terms = 64;
   FitOptions fit;
   std::string loss = "gkl";
   int subedit_samples = 0;  // 0: equal storage with our model
@@ -48,10 +51,39 @@ void run_fit(const FitArgs& a) {
   for (const auto& w : warnings) std::fprintf(stderr, "lucent: warning: %s\n", w.c_str());
   check_fittable(s, a.sample);
 
+  const bool auto_terms = a.terms == "auto";
+  if (!auto_terms) {
+    std::size_t used = 0;
+    int t = 0;
+    try {
+      t = std::stoi(a.terms, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != a.terms.size() || t < 1 || t > kMaxTerms)
+      throw InputError("", "--terms", "expected 1.." + std::to_string(kMaxTerms) + " or 'auto', got '" + a.terms + "'");
+    o.terms = t;
+  }
+  if (!auto_terms && (a.target_error > 0 || !a.independent.empty()))
+    throw InputError("", "--target-error / --independent", "only with --terms auto");
+  Sample s2;
+  if (!a.independent.empty()) {
+    if (a.independent == a.sample) throw InputError(a.independent, "--independent", "is the fitted sample itself");
+    s2 = read_atlas(a.independent, &warnings);
+    check_fittable(s2, a.independent);
+  }
   const Context ctx = Context::from_env();
+  TermsChoice choice;
   Model ours = [&] {
     ProgressBar bar("fit", 1.0, "", a.quiet);
-    return fit_model(ctx, s, o, bar.fn());
+    if (!auto_terms) return fit_model(ctx, s, o, bar.fn());
+    AutoTermsOptions ao;
+    ao.target_error = a.target_error;
+    ao.independent = a.independent.empty() ? nullptr : &s2;
+    ao.max_terms = a.max_terms;
+    choice = fit_auto_terms(ctx, s, o, ao, bar.fn());
+    o.terms = choice.terms;
+    return std::move(choice.model);
   }();
   Model sub;
   if (!a.subedit.empty()) {
@@ -85,8 +117,24 @@ void run_fit(const FitArgs& a) {
                         {"warnings", warnings}};
     for (const auto& r : rows) j["models"].push_back(model_json(r, orig, false));
     if (!a.subedit.empty()) j["subedit_seconds"] = sub.fit.seconds;
+    if (auto_terms) {
+      nlohmann::json c = {{"rule", choice.rule}, {"terms", choice.terms}};
+      for (const auto& p : choice.curve)
+        c["curve"].push_back({{"terms", p.terms},
+                              {"l1_avg", p.l1_avg},
+                              {"l1_avg_independent", p.l1_avg_independent},
+                              {"seconds", p.seconds}});
+      j["terms_auto"] = c;
+    }
     std::puts(j.dump(2).c_str());
     return;
+  }
+  if (auto_terms) {
+    fmt::print("--terms auto ({}): chose T = {}; the curve it used:\n", choice.rule, choice.terms);
+    fmt::print("{:>5} {:>12} {:>18} {:>8}\n", "T", "L1 avg", "L1 avg indep.", "fit s");
+    for (const auto& p : choice.curve)
+      fmt::print("{:>5} {:>12.5f} {:>18} {:>8.1f}\n", p.terms, p.l1_avg,
+                 a.independent.empty() ? "-" : fmt::format("{:.5f}", p.l1_avg_independent), p.seconds);
   }
   fmt::print("fitted {} ({}x{} points, R = {}): T = {}, loss {}, c_sparse {}, seed {}\n", a.sample, s.width(),
              s.height(), s.radius(), o.terms, a.loss, o.sparsity, o.seed);
@@ -104,7 +152,16 @@ void add_fit_command(CLI::App& app) {
   auto a = std::make_shared<FitArgs>();
   cmd->add_option("sample", a->sample, "Sample atlas (.exr)")->required();
   cmd->add_option("-o,--output", a->output, "Model file to write (.exr)")->required();
-  cmd->add_option("-t,--terms", a->fit.terms, "NMF terms T")->required()->check(CLI::Range(1, kMaxTerms));
+  cmd->add_option("-t,--terms", a->terms, "NMF terms T (1..128), or 'auto' with --target-error or --independent")
+      ->required();
+  cmd->add_option("--target-error", a->target_error,
+                  "With --terms auto: the smallest T whose average L1 error is at most this")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--independent", a->independent,
+                  "With --terms auto: a second acquisition (other seed); T where its error stops improving");
+  cmd->add_option("--max-terms", a->max_terms, "With --terms auto: the largest T tried")
+      ->capture_default_str()
+      ->check(CLI::Range(1, kMaxTerms));
   cmd->add_option("--iterations", a->fit.max_iterations, "Iteration cap per channel")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000000));
