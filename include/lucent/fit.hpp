@@ -29,8 +29,11 @@ NmfLoss nmf_loss_from_string(const std::string& text);
 constexpr int kMaxTerms = 128;
 
 struct FitOptions {
-  int terms = 16;            ///< T, 1..kMaxTerms
-  int knots = 8;             ///< S radial knots of the isotropic term (paper: 8)
+  int terms = 16;  ///< T, 1..kMaxTerms
+  int knots = 8;   ///< S radial knots of the isotropic term (paper: 8)
+  /// Explicit knot radii in pixels (r_0 = 0, increasing; `knots` is then their count): e.g. from
+  /// choose_knot_radii(). Empty: RadialKnots::for_window(knots, R), geometric spacing.
+  std::vector<float> knot_radii;
   int max_iterations = 300;  ///< iteration cap per channel
   /// Stop when the relative objective decrease per iteration falls below this.
   double tolerance = 1e-4;

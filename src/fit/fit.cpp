@@ -47,6 +47,8 @@ void check_options(const FitOptions& o) {
     throw InputError(
         "", "--terms",
         "the number of NMF terms must be in 1.." + std::to_string(kMaxTerms) + ", got " + std::to_string(o.terms));
+  if (!o.knot_radii.empty() && int(o.knot_radii.size()) != o.knots)
+    throw InputError("", "--knots", "the explicit knot radii must number `knots`");
   if (o.knots < 2 || o.knots > 256)
     throw InputError("", "--knots", "need 2..256 radial knots, got " + std::to_string(o.knots));
   if (o.max_iterations < 1) throw InputError("", "--iterations", "need at least one iteration");
@@ -89,8 +91,10 @@ Model fit_model(const Context& ctx, const Sample& sample, const FitOptions& o, c
   check_fittable(sample);
   if (sample.radius() < 1) throw InputError("", "", "fitting needs a window radius of at least 1 pixel");
   const auto start = std::chrono::steady_clock::now();
-  Model m(ModelKind::Ours, sample.width(), sample.height(), sample.radius(), sample.pitch_mm(),
-          RadialKnots::for_window(o.knots, std::max(sample.radius(), 1)), o.terms);
+  Model m(
+      ModelKind::Ours, sample.width(), sample.height(), sample.radius(), sample.pitch_mm(),
+      o.knot_radii.empty() ? RadialKnots::for_window(o.knots, std::max(sample.radius(), 1)) : RadialKnots(o.knot_radii),
+      o.terms);
   const fit::NmfLayout lay =
       fit::nmf_layout(sample.width(), sample.height(), sample.radius(), o.terms, fit::nmf_tuning(ctx));
   fit::NmfSolver solver(ctx, lay, m.knot_count());
