@@ -30,7 +30,7 @@ struct FitArgs {
   FitOptions fit;
   std::string loss = "gkl";
   int subedit_samples = 0;  // 0: equal storage with our model
-  bool json = false, quiet = false;
+  bool json = false, quiet = false, trace = false;
 };
 
 void check_output(const std::string& path, const char* option) {
@@ -74,9 +74,10 @@ void run_fit(const FitArgs& a) {
   }
   const Context ctx = Context::from_env();
   TermsChoice choice;
+  std::vector<FitTracePoint> trace;
   Model ours = [&] {
     ProgressBar bar("fit", 1.0, "", a.quiet);
-    if (!auto_terms) return fit_model(ctx, s, o, bar.fn());
+    if (!auto_terms) return fit_model(ctx, s, o, bar.fn(), a.trace ? &trace : nullptr);
     AutoTermsOptions ao;
     ao.target_error = a.target_error;
     ao.independent = a.independent.empty() ? nullptr : &s2;
@@ -117,6 +118,9 @@ void run_fit(const FitArgs& a) {
                         {"warnings", warnings}};
     for (const auto& r : rows) j["models"].push_back(model_json(r, orig, false));
     if (!a.subedit.empty()) j["subedit_seconds"] = sub.fit.seconds;
+    for (const auto& p : trace)
+      j["trace"].push_back(
+          {{"channel", p.channel}, {"iteration", p.iteration}, {"seconds", p.seconds}, {"objective", p.objective}});
     if (auto_terms) {
       nlohmann::json c = {{"rule", choice.rule}, {"terms", choice.terms}};
       for (const auto& p : choice.curve)
@@ -195,6 +199,7 @@ void add_fit_command(CLI::App& app) {
                   "Radial samples of SubEdit (default: knots + 2 T, the storage of our model)")
       ->check(CLI::Range(2, 512));
   cmd->add_flag("--json", a->json, "Machine-readable summary on stdout");
+  cmd->add_flag("--trace", a->trace, "With --json: every objective evaluation (channel, iteration, seconds, D)");
   cmd->add_flag("-q,--quiet", a->quiet, "No progress bar");
   cmd->callback([a] { run_fit(*a); });
 }
