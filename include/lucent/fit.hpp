@@ -57,7 +57,7 @@ struct FitOptions {
   /// knots of G and F, H refined against the error of R^_d itself (a point-weighted KL divergence)
   /// by monotone multiplicative steps. Measured: 6-32% lower average L1 error on the anisotropic
   /// analogs (docs/results.md). 0 keeps the paper's factorisation as it is.
-  int refine_iterations = 20;
+  int refine_iterations = 10;
   std::uint64_t seed = 1;      ///< deterministic initialisation of F and H
   bool compute_errors = true;  ///< fill Model::fit.errors against the sample
 };
