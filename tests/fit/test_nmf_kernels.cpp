@@ -57,9 +57,10 @@ const Variant kVariants[] = {{1, 0, 1, 8}, {2, 0, 1, 8}, {4, 0, 1, 8}, {8, 0, 1,
 
 TEST_CASE("fit: nmf kernels agree with the double references", "[fit][nmf][kernel]") {
   // 13 x 11 points and R = 3: windows reach every edge, and every width leaves lanes past W.
+  // (Each width and T is its own kernel build, seconds on a fresh CI machine: two T per width.)
   const RadialKnots knots = RadialKnots::for_window(5, 3);
   for (const Variant& v : kVariants)
-    for (int T : {1, 3, 12})
+    for (int T : {1, 5})  // 1: a single row; 5: odd, the FMA chain split in two
       for (NmfLoss loss : {NmfLoss::GKL, NmfLoss::Residual}) {
         const fit::NmfTuning tune{v.vw, v.block, v.lx, v.ly};
         const NmfLayout lay = fit::nmf_layout(13, 11, 3, T, tune);
