@@ -1,11 +1,13 @@
 // Device peak measurement, so that every benchmark can report the fraction of the device's
 // own fp32 FMA throughput and copy bandwidth that it reaches.
 #pragma once
+#include "lucent/export.hpp"
 #include <string>
 #include <vector>
 
 #include "lucent/context.hpp"
 
+LUCENT_API_BEGIN
 namespace lucent {
 
 struct PeakVariant {
@@ -37,3 +39,4 @@ double measure_copy_gbps(const Context& ctx, std::size_t bytes, int repeats = 5)
 std::vector<float> device_saxpy(const Context& ctx, float a, const std::vector<float>& x, std::vector<float> y);
 
 }  // namespace lucent
+LUCENT_API_END

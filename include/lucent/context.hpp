@@ -1,14 +1,18 @@
 // Device discovery and selection, and the Context every lucent computation runs in.
 // A Context owns (or adopts, see cl_interop.hpp) one OpenCL device, context and queue.
 #pragma once
+#include "lucent/export.hpp"
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
 
-namespace lucent {
+namespace lucent::cl {
+class Runtime;  // internal (src/cl): declared outside the exported region, so it stays hidden
+}
 
-namespace cl { class Runtime; }
+LUCENT_API_BEGIN
+namespace lucent {
 
 /// Facts about one OpenCL device, as `lucent devices` prints them.
 struct DeviceInfo {
@@ -26,8 +30,8 @@ struct DeviceInfo {
   std::uint64_t local_mem_bytes = 0;
   std::size_t max_work_group_size = 0;
   bool fp64 = false;             ///< cl_khr_fp64 (or CL_DEVICE_DOUBLE_FP_CONFIG non-zero)
-  unsigned preferred_vector_width_float = 1;  ///< CL_DEVICE_PREFERRED_VECTOR_WIDTH_FLOAT
-  unsigned native_vector_width_float = 1;     ///< CL_DEVICE_NATIVE_VECTOR_WIDTH_FLOAT
+  unsigned preferred_float_width = 1;  ///< CL_DEVICE_PREFERRED_VECTOR_WIDTH_FLOAT (8 on AVX2 PoCL)
+  unsigned native_vector_width_float = 1;  ///< CL_DEVICE_NATIVE_VECTOR_WIDTH_FLOAT
 };
 
 /// Every device of every platform. Throws ClError only for a broken ICD loader; an
@@ -69,3 +73,4 @@ class Context {
 };
 
 }  // namespace lucent
+LUCENT_API_END

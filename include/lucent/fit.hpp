@@ -1,6 +1,7 @@
 // Fitting a Model to a measured Sample (paper §III-C, DESIGN §1.2): our isotropic term + windowed
 // NMF, the SubEdit baseline, and the Table-I errors and reconstruction used to compare them.
 #pragma once
+#include "lucent/export.hpp"
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -10,6 +11,7 @@
 #include "lucent/progress.hpp"
 #include "lucent/sample.hpp"
 
+LUCENT_API_BEGIN
 namespace lucent {
 
 /// The NMF objective minimised by the multiplicative updates over the window mask Omega.
@@ -189,3 +191,4 @@ Sample reconstruct(const Model& model);
 void check_fittable(const Sample& sample, const std::string& sample_name = {});
 
 }  // namespace lucent
+LUCENT_API_END

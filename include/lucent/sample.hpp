@@ -2,11 +2,13 @@
 // (2R+1)^2 window of exit offsets, three channels, stored planar [c][i][k]. All index arithmetic
 // for windows lives here.
 #pragma once
+#include "lucent/export.hpp"
 #include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
 
+LUCENT_API_BEGIN
 namespace lucent {
 
 constexpr int kChannels = 3;
@@ -37,6 +39,10 @@ struct AcquisitionInfo {
   double transmission = 0;
   double absorption = 0;
   std::string device;            ///< device that made it
+  /// How it was made: "monte-carlo", "diffusion" (lucent acquire), or "" when unknown (imported
+  /// data, files written before lucent.method existed).
+  std::string method;
+  double tolerance = 0;          ///< diffusion: relative residual each solve reached (0 otherwise)
 };
 
 class Sample {
@@ -90,3 +96,4 @@ class Sample {
 };
 
 }  // namespace lucent
+LUCENT_API_END

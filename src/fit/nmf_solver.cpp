@@ -40,7 +40,7 @@ NmfTuning nmf_tuning(const Context& ctx) {
     t.local_y = 4;
   } else {
     // Lanes = points: the native float vector width (docs/fitting.md measures 4 / 8 / 16).
-    const unsigned w = std::max(d.native_vector_width_float, d.preferred_vector_width_float);
+    const unsigned w = std::max(d.native_vector_width_float, d.preferred_float_width);
     t.vector_width = valid_width(int(w)) ? int(w) : 8;
   }
   if (const char* env = std::getenv("LUCENT_NMF_VW"); env && *env) {
