@@ -4,6 +4,7 @@
 #include "lucent/export.hpp"
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "lucent/context.hpp"
 #include "lucent/model.hpp"
@@ -30,8 +31,11 @@ NmfLoss nmf_loss_from_string(const std::string& text);
 constexpr int kMaxTerms = 128;
 
 struct FitOptions {
-  int terms = 16;            ///< T, 1..kMaxTerms
-  int knots = 8;             ///< S radial knots of the isotropic term (paper: 8)
+  int terms = 16;  ///< T, 1..kMaxTerms
+  int knots = 8;   ///< S radial knots of the isotropic term (paper: 8)
+  /// Explicit knot radii in pixels (r_0 = 0, increasing; `knots` is then their count): e.g. from
+  /// choose_knot_radii(). Empty: RadialKnots::for_window(knots, R), geometric spacing.
+  std::vector<float> knot_radii;
   int max_iterations = 300;  ///< iteration cap per channel
   /// Stop when the relative objective decrease per iteration falls below this.
   double tolerance = 1e-4;
@@ -42,19 +46,74 @@ struct FitOptions {
   /// objective on our data. The fit checks D at every evaluation and, should it have risen,
   /// restores the previous factors and goes on with omega = 1. Range [1, 2].
   double overrelaxation = 1.8;
+  /// Geometric extrapolation at each objective evaluation, X <- X (X / X_prev)^beta from the
+  /// factors of the previous evaluation: the first beta; it grows 1.5x after each step that
+  /// lowered D (up to 4) and halves after one that did not (which is undone). 0 switches it off.
+  /// Measured: about 20% fewer iterations to a lower objective (docs/fitting.md). Range [0, 4].
+  double extrapolation = 1.0;
   /// c_sparse of §III-C, subtracted from the residual Q = P / G (dimensionless, so independent of
   /// the units of R_d): the fit target is max(Q - c_sparse, eps). Paper range 0.01 - 0.2.
   double sparsity = 0.01;
   NmfLoss loss = NmfLoss::GKL;
+  /// Iterations of the reconstruction-aware refinement after the NMF (src/fit/refine.hpp): the
+  /// knots of G and F, H refined against the error of R^_d itself (a point-weighted KL divergence)
+  /// by monotone multiplicative steps. Measured: 6-32% lower average L1 error on the anisotropic
+  /// analogs (docs/results.md). 0 keeps the paper's factorisation as it is.
+  int refine_iterations = 10;
   std::uint64_t seed = 1;      ///< deterministic initialisation of F and H
   bool compute_errors = true;  ///< fill Model::fit.errors against the sample
 };
 
+/// One objective evaluation of the NMF of one channel: where the objective-vs-time curve of a fit
+/// comes from (`lucent bench fit`, docs/fitting.md).
+struct FitTracePoint {
+  int channel = 0;
+  int iteration = 0;     ///< multiplicative iterations done in this channel
+  double seconds = 0;    ///< since the start of the fit
+  double objective = 0;  ///< D of the channel's factors
+};
+
 /// Fits our model: symmetrise, isotropic term by NNLS on the knots, NMF on the device (kernels/nmf.cl)
 /// per channel. Throws InputError for bad options (T out of range, knots < 2) or an empty / all-zero
-/// sample; ClError/BuildError for device failures. `progress` gets the objective as status.
+/// sample; ClError/BuildError for device failures. `progress` gets the objective as status; `trace`
+/// (optional) every objective evaluation.
 Model fit_model(const Context& ctx, const Sample& sample, const FitOptions& options = {},
-                const ProgressFn& progress = {});
+                const ProgressFn& progress = {}, std::vector<FitTracePoint>* trace = nullptr);
+
+/// One term count tried by fit_auto_terms().
+struct TermsCurvePoint {
+  int terms = 0;
+  double l1_avg = 0;              ///< Table-I average L1 against the fitted sample
+  double l1_avg_independent = 0;  ///< against the independent acquisition (0 without one)
+  double seconds = 0;             ///< fit time
+};
+
+/// What fit_auto_terms() chose, the curve it used, and the chosen model.
+struct TermsChoice {
+  int terms = 0;
+  std::string rule;  ///< "target-error" or "independent"
+  std::vector<TermsCurvePoint> curve;
+  Model model;
+};
+
+/// Options of fit_auto_terms(): at least one of a target error and an independent acquisition.
+struct AutoTermsOptions {
+  /// Smallest T whose average L1 against the fitted sample is <= this (ignored when <= 0).
+  double target_error = 0;
+  /// With an independent acquisition (other seed, same photons): T where its average L1 stops
+  /// improving by more than `min_gain` (relative) from one tried T to the next (more terms fit
+  /// noise): the smallest T within min_gain of the best one seen.
+  const Sample* independent = nullptr;
+  double min_gain = 0.005;
+  int max_terms = 64;
+};
+
+/// `lucent fit --terms auto`: fits T = 1, 2, 4, 8, 12, 16, 24, 32, 48, 64 (up to max_terms) with
+/// `base`'s other options, and with a target error bisects between the last T that missed it
+/// and the first that met it. Throws InputError when neither rule is given, the independent
+/// sample's geometry differs, or no T up to max_terms meets the target.
+TermsChoice fit_auto_terms(const Context& ctx, const Sample& sample, const FitOptions& base,
+                           const AutoTermsOptions& options, const ProgressFn& progress = {});
 
 struct SubEditOptions {
   int samples = 8;          ///< radial knots per point and channel (raise it to match our storage)
@@ -88,19 +147,41 @@ ModelErrors evaluate(const Sample& sample, const Sample& other);
 /// ||t - m|| / ||t|| = sqrt((a^2 - n^2/2) / (1 - n^2/2)) (0 when the model is within the noise).
 double noise_free_l2(double l2_independent, double l2_noise_floor);
 
-/// Timing of the NMF iteration (one channel: H update + F update, objective off) on `ctx`'s device.
+/// Timing of the NMF iteration (one channel: H update + F update, objective off) on `ctx`'s device,
+/// from the initial factors and again where a fit spends most of its iterations: after
+/// `converge_iterations` iterations of the fit's own loop (docs/fitting.md, "roofline").
 struct NmfBenchmark {
   int terms = 0;
-  int iterations = 0;                ///< timed iterations (after one warm-up)
-  double seconds_per_iteration = 0;  ///< best of the timed iterations
-  double flops_per_iteration = 0;    ///< 12 T per valid window entry (see docs/fitting.md)
-  double gflops = 0;
-  bool device_timed = false;  ///< device (profiling) time rather than host wall time
+  int iterations = 0;                          ///< timed iterations per phase (after one warm-up)
+  int vector_width = 0;                        ///< points per work-item the kernels were built for
+  double seconds_per_iteration = 0;            ///< best of the timed iterations from the initial factors
+  double seconds_per_iteration_converged = 0;  ///< best of the timed iterations after convergence
+  /// Mean wall time per iteration of the fit's loop (objective every few iterations and the
+  /// normalisation included) over the converge phase: what a fit spends per iteration.
+  double seconds_per_fit_iteration = 0;
+  /// Process CPU seconds per iteration (all host threads; the best from the initial factors):
+  /// less sensitive than wall time to other jobs on a shared machine.
+  double cpu_seconds_per_iteration = 0;
+  int converge_iterations = 0;
+  double subnormal_fraction = 0;   ///< of the factor values after the converge phase
+  double flops_per_iteration = 0;  ///< 12 T per valid window entry (see docs/fitting.md)
+  double bytes_per_iteration = 0;  ///< the entry arrays streamed once per update
+  double gflops = 0;               ///< from seconds_per_iteration
+  bool device_timed = false;       ///< device (profiling) time rather than host wall time
 };
 
-/// Times `iterations` NMF iterations of channel 0 of `sample` at `terms` terms.
+/// Times `iterations` NMF iterations of channel 0 of `sample` at `terms` terms, before and after
+/// `converge_iterations` iterations of the fit loop (0 skips the second phase).
 NmfBenchmark time_nmf(const Context& ctx, const Sample& sample, int terms, int iterations = 5,
-                      NmfLoss loss = NmfLoss::GKL);
+                      NmfLoss loss = NmfLoss::GKL, int converge_iterations = 100);
+
+/// The roofline of one NMF iteration: max(flops / fp32 peak, bytes / copy bandwidth), both peaks
+/// measured by `lucent bench peak` (measure_peak()) in the same run.
+inline double nmf_roofline_seconds(const NmfBenchmark& b, double peak_gflops, double copy_gbps) {
+  const double compute = peak_gflops > 0 ? b.flops_per_iteration / (peak_gflops * 1e9) : 0.0;
+  const double memory = copy_gbps > 0 ? b.bytes_per_iteration / (copy_gbps * 1e9) : 0.0;
+  return compute > memory ? compute : memory;
+}
 
 /// R^_d of every valid window entry as a Sample of the model's geometry (for `eval --recon`).
 Sample reconstruct(const Model& model);

@@ -6,10 +6,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <string>
 
+#include "fit/nmf_driver.hpp"
 #include "fit/nmf_solver.hpp"
 #include "fit/profile.hpp"
+#include "fit/refine.hpp"
 #include "lucent/error.hpp"
 
 namespace lucent {
@@ -60,6 +63,8 @@ void check_options(const FitOptions& o) {
     throw InputError(
         "", "--terms",
         "the number of NMF terms must be in 1.." + std::to_string(kMaxTerms) + ", got " + std::to_string(o.terms));
+  if (!o.knot_radii.empty() && int(o.knot_radii.size()) != o.knots)
+    throw InputError("", "--knots", "the explicit knot radii must number `knots`");
   if (o.knots < 2 || o.knots > 256)
     throw InputError("", "--knots", "need 2..256 radial knots, got " + std::to_string(o.knots));
   if (o.max_iterations < 1) throw InputError("", "--iterations", "need at least one iteration");
@@ -68,12 +73,9 @@ void check_options(const FitOptions& o) {
   if (o.objective_every < 1) throw InputError("", "--objective-every", "must be >= 1");
   if (!(o.overrelaxation >= 1) || !(o.overrelaxation <= 2))
     throw InputError("", "--overrelaxation", "the step exponent must be in [1, 2]");
-}
-
-std::string status(int c, int it, double obj) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%c it %d obj %.6e", "RGB"[c], it, obj);
-  return buf;
+  if (o.refine_iterations < 0) throw InputError("", "--refine", "the refinement iteration count must be >= 0");
+  if (!(o.extrapolation >= 0) || !(o.extrapolation <= 4))
+    throw InputError("", "--extrapolation", "the extrapolation exponent must be in [0, 4]");
 }
 
 // Copies the padded device factors into the model's unpadded F [i][t] and H [t][j].
@@ -87,69 +89,63 @@ void store_factors(const fit::NmfLayout& lay, const std::vector<float>& F, const
       }
 }
 
-// The multiplicative updates of one channel; returns the final objective. D is evaluated every
-// `objective_every` iterations (its log per entry costs a third of an iteration); the stopping
-// test compares the mean relative decrease per iteration since the last evaluation. With
-// over-relaxation, an evaluation where D rose restores the factors of the previous evaluation
-// and continues with the plain, monotone step.
-double run_nmf(fit::NmfSolver& solver, const FitOptions& o, int c, int& iterations, const ProgressFn& progress) {
-  double omega = o.overrelaxation;
-  solver.set_overrelaxation(omega);
-  double prev = solver.objective();
-  std::vector<float> F_ok, H_ok;
-  if (omega != 1.0) solver.get_factors(F_ok, H_ok);
-  int prev_it = 0;
-  iterations = 0;
-  const int every = std::max(1, o.objective_every);
-  for (int it = 1; it <= o.max_iterations; ++it) {
-    const bool check = it % every == 0 || it == o.max_iterations;
-    const double d = solver.iterate(check);
-    solver.normalize();  // §III-C: "in each iteration, we normalized the column vector"
-    iterations = it;
-    if (!check) continue;
-    if (omega != 1.0 && d > prev * (1 + 1e-6)) {
-      solver.set_factors(F_ok, H_ok);
-      omega = 1.0;
-      solver.set_overrelaxation(omega);
-      continue;
-    }
-    if (progress) progress((c + double(it) / o.max_iterations) / kChannels, status(c, it, d));
-    const double change = (prev - d) / std::max(std::fabs(prev), 1e-300) / (it - prev_it);
-    prev = d;
-    prev_it = it;
-    if (omega != 1.0) solver.get_factors(F_ok, H_ok);
-    // MU never increases D in exact arithmetic; a tiny increase is float32 rounding: settled too.
-    if (std::fabs(change) < o.tolerance) break;
-  }
-  return solver.objective();
+// The reconstruction-aware refinement of one channel (src/fit/refine.hpp), in place.
+void refine_channel(fit::ReconRefiner& r, const Sample& sample, int c, const std::vector<float>& weights,
+                    int iterations, fit::RefineState& st) {
+  r.set_data(sample, c, weights);
+  r.set_state(st);
+  for (int it = 0; it < iterations; ++it) r.iterate();
+  st = r.state();
+  r.release_data();  // one entry array on the device at any time
 }
 
 }  // namespace
 
-Model fit_model(const Context& ctx, const Sample& sample, const FitOptions& o, const ProgressFn& progress) {
+Model fit_model(const Context& ctx, const Sample& sample, const FitOptions& o, const ProgressFn& progress,
+                std::vector<FitTracePoint>* trace) {
   check_options(o);
   check_fittable(sample);
   if (sample.radius() < 1) throw InputError("", "", "fitting needs a window radius of at least 1 pixel");
   const auto start = std::chrono::steady_clock::now();
-  Model m(ModelKind::Ours, sample.width(), sample.height(), sample.radius(), sample.pitch_mm(),
-          RadialKnots::for_window(o.knots, std::max(sample.radius(), 1)), o.terms);
-  const fit::NmfLayout lay(sample.width(), sample.height(), sample.radius(), o.terms);
+  Model m(
+      ModelKind::Ours, sample.width(), sample.height(), sample.radius(), sample.pitch_mm(),
+      o.knot_radii.empty() ? RadialKnots::for_window(o.knots, std::max(sample.radius(), 1)) : RadialKnots(o.knot_radii),
+      o.terms);
+  const fit::NmfLayout lay =
+      fit::nmf_layout(sample.width(), sample.height(), sample.radius(), o.terms, fit::nmf_tuning(ctx));
   fit::NmfSolver solver(ctx, lay, m.knot_count());
   solver.set_loss(o.loss, o.sparsity);
+  std::unique_ptr<fit::ReconRefiner> refiner;
+  std::vector<float> weights;
+  if (o.refine_iterations > 0) {
+    refiner = std::make_unique<fit::ReconRefiner>(ctx, lay, m.knots());
+    weights = fit::refine_point_weights(sample);
+  }
   for (int c = 0; c < kChannels; ++c) {
-    std::vector<float> P = fit::symmetric_profiles(sample, c, lay);
-    std::vector<float> iso = fit::fit_isotropic(lay, P, m.knots());
-    fit::clean_knots(iso, m.knot_count());
-    std::copy(iso.begin(), iso.end(), m.iso(c, 0));
-    // The device forms q and w from P and the knots (eq. 2): one entry array per channel.
-    solver.set_profiles(P);
-    std::vector<float>().swap(P);  // before the isotropic entries are built: one host array at a time
+    // P goes to the device in blocks of rows, the isotropic fit accumulating as it passes: the
+    // host never holds a whole entry array (peak memory: the sample and one array on the device).
+    solver.allocate_profiles();
+    std::vector<float> iso = fit::stream_profiles(
+        sample, c, lay, m.knots(),
+        [&](int y0, int y1, const std::vector<float>& rows) { solver.write_profile_rows(y0, y1, rows); });
+    // The device forms q and w from P and the knots (eq. 2).
     solver.set_isotropic(iso, m.knots());
     std::vector<float> F, H;
     fit::initial_factors(lay, o.seed, c, F, H);
     solver.set_factors(F, H);
-    m.fit.objective[c] = run_nmf(solver, o, c, m.fit.iterations[c], progress);
+    const fit::NmfRunResult run = fit::run_nmf(solver, o, c, progress, trace, start);
+    m.fit.objective[c] = run.objective;
+    m.fit.iterations[c] = run.iterations;
     solver.get_factors(F, H);
+    if (refiner) {
+      solver.release_profiles();  // the refinement's targets take P's place on the device
+      fit::RefineState st{std::move(iso), std::move(F), std::move(H)};
+      refine_channel(*refiner, sample, c, weights, o.refine_iterations, st);
+      iso = std::move(st.iso);
+      F = std::move(st.F);
+      H = std::move(st.H);
+    }
+    std::copy(iso.begin(), iso.end(), m.iso(c, 0));
     store_factors(lay, F, H, m.factors(c));
   }
   m.fit.loss = to_string(o.loss);
