@@ -351,7 +351,16 @@ bool read_external(std::vector<unsigned char>* out, std::string* err, const std:
   }
 }
 
-bool external_exists(const std::string& path, void*) {
+// tinygltf looks for an external buffer in the .gltf's folder and then in the working directory
+// ("." is its second search path): a file that only happens to be there under the same name is
+// not this mesh's data. Only paths that tinygltf formed from the .gltf's folder may exist.
+struct ExternalBase {
+  std::string prefix;  // the .gltf's folder with a trailing '/', or "" beside the working directory
+};
+
+bool external_exists(const std::string& path, void* user) {
+  const auto* base = static_cast<const ExternalBase*>(user);
+  if (base && path.compare(0, base->prefix.size(), base->prefix) != 0) return false;
   struct stat st {};
   return ::stat(path.c_str(), &st) == 0;  // read_external() says why a FIFO or folder is refused
 }
@@ -365,10 +374,11 @@ tinygltf::Model load(const std::string& path, std::vector<std::string>& warnings
   if (bytes.empty()) throw InputError(path, "", "the file is empty");
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(no_images, nullptr);
-  loader.SetFsCallbacks({external_exists, no_expansion, read_external, tinygltf::WriteWholeFile, nullptr});
+  const std::string base = std::filesystem::path(path).parent_path().string();
+  ExternalBase external{base.empty() || base.back() == '/' ? base : base + "/"};
+  loader.SetFsCallbacks({external_exists, no_expansion, read_external, tinygltf::WriteWholeFile, &external});
   tinygltf::Model model;
   std::string err, warn;
-  const std::string base = std::filesystem::path(path).parent_path().string();
   bool ok = false;
   if (bytes.size() >= 4 && bytes.compare(0, 4, "glTF") == 0) {
     if (bytes.size() < 20)

@@ -2,8 +2,12 @@
 // indices out of range, no triangles, accessors and views past their buffers, counts the file
 // cannot hold, forged node hierarchies, FIFOs. Read by read_gltf() and by `lucent render mesh.glb
 // --model m.exr -o out.png`.
+#include <unistd.h>
+
 #include <catch2/catch.hpp>
 #include <cstdint>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 
 #include "lucent/mesh_io.hpp"
@@ -265,4 +269,42 @@ TEST_CASE("malformed: glTF claims past the file", "[malformed][render]") {
 
 TEST_CASE("malformed: glTF node hierarchies", "[malformed][render]") {
   malformed::run(kGltf, node_cases());
+}
+
+// Regression: tinygltf's second search path for external buffers is the working directory, so a
+// .gltf whose buffer is missing beside it read a same-named file from wherever the command ran.
+TEST_CASE("malformed: a glTF buffer missing beside the file is not taken from the working directory",
+          "[malformed][render]") {
+  TempDir d;
+  const std::string name = "lucent-cwd-buffer-" + std::to_string(::getpid()) + ".bin";
+  const std::filesystem::path stray = std::filesystem::current_path() / name;
+  {
+    std::ofstream f(stray, std::ios::binary);
+    const std::vector<float> q = {0, 0, 0, 1, 0, 0, 1, 1, 0};
+    f.write(reinterpret_cast<const char*>(q.data()), std::streamsize(q.size() * sizeof(float)));
+  }
+  forge::write_text(d.file("a.gltf"),
+                    R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":36,"uri":")" + name +
+                        R"("}],"bufferViews":[{"buffer":0,"byteLength":36}],)"
+                        R"("accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3",)"
+                        R"("min":[0,0,0],"max":[1,1,0]}],"meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],)"
+                        R"("nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}],"scene":0})");
+  std::string what;
+  try {
+    read_gltf(d.file("a.gltf"));
+  } catch (const InputError& e) {
+    what = e.what();
+  }
+  std::filesystem::remove(stray);
+  INFO(what);
+  CHECK(what.find(d.file("a.gltf")) != std::string::npos);
+  CHECK(what.find(name) != std::string::npos);
+  // The same file beside the .gltf is read.
+  std::filesystem::copy_file(d.file("a.gltf"), d.file("b.gltf"));
+  {
+    std::ofstream f(d.file(name), std::ios::binary);
+    const std::vector<float> q = {0, 0, 0, 1, 0, 0, 1, 1, 0};
+    f.write(reinterpret_cast<const char*>(q.data()), std::streamsize(q.size() * sizeof(float)));
+  }
+  CHECK(read_gltf(d.file("b.gltf")).triangles.size() == 1);
 }
