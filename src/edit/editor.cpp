@@ -273,6 +273,15 @@ double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
+// An edit's report with its wall time.
+template <class Edit>
+EditReport timed(Edit&& edit) {
+  const auto t0 = Clock::now();
+  EditReport r = edit();
+  r.seconds = since(t0);
+  return r;
+}
+
 std::vector<float>& map_for(std::array<std::vector<float>, kChannels>& maps, int c, int N) {
   if (maps[std::size_t(c)].empty()) maps[std::size_t(c)].assign(std::size_t(N), 1.0f);
   return maps[std::size_t(c)];
@@ -429,34 +438,19 @@ EditReport Editor::reset() {
 }
 
 EditReport Editor::transfer(const Model& donor, const Selection& sel) {
-  const auto t0 = Clock::now();
-  EditReport r = edit::transfer(*impl_, donor, sel);
-  r.seconds = since(t0);
-  return r;
+  return timed([&] { return edit::transfer(*impl_, donor, sel); });
 }
 EditReport Editor::filter(const FilterEdit& e, const Selection& sel) {
-  const auto t0 = Clock::now();
-  EditReport r = edit::filter(*impl_, e, sel);
-  r.seconds = since(t0);
-  return r;
+  return timed([&] { return edit::filter(*impl_, e, sel); });
 }
 EditReport Editor::block(const StrokeEdit& e, const Selection& sel) {
-  const auto t0 = Clock::now();
-  EditReport r = edit::block(*impl_, e, sel);
-  r.seconds = since(t0);
-  return r;
+  return timed([&] { return edit::block(*impl_, e, sel); });
 }
 EditReport Editor::mix(const Model& other, const MixEdit& e, const Selection& sel) {
-  const auto t0 = Clock::now();
-  EditReport r = edit::mix(*impl_, other, e, sel);
-  r.seconds = since(t0);
-  return r;
+  return timed([&] { return edit::mix(*impl_, other, e, sel); });
 }
 EditReport Editor::import_textures(const TextureSet& tex) {
-  const auto t0 = Clock::now();
-  EditReport r = edit::import_textures(*impl_, tex);
-  r.seconds = since(t0);
-  return r;
+  return timed([&] { return edit::import_textures(*impl_, tex); });
 }
 TextureSet Editor::export_textures() const {
   return edit::export_textures(*impl_);
