@@ -103,6 +103,15 @@ TEST_CASE("fit: CLI refuses bad input without writing anything", "[fit][cli]") {
     CHECK(r.code != 0);
     CHECK(r.err.find("m.exr") != std::string::npos);
   }
+  SECTION("an empty option value is an error, not an absent option (was: --subedit '' fitted ours only)") {
+    for (const std::string opt : {"--subedit ''", "-o ''", "--independent ''", "--terms ''"}) {
+      const auto r = test::run_cli("fit " + q(sample) + " --terms 2 --iterations 5 -o " + q(out) + " " + opt);
+      INFO(opt << ": " << r.err);
+      CHECK(r.code != 0);
+      CHECK(r.err.find("empty") != std::string::npos);
+      CHECK(!std::filesystem::exists(out));
+    }
+  }
   SECTION("a missing output folder is found before fitting") {
     const auto r = test::run_cli("fit " + q(sample) + " --terms 2 -o " + q(dir.file("no/such/dir/m.exr")));
     CHECK(r.code != 0);

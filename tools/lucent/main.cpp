@@ -8,9 +8,27 @@
 #include "lucent/error.hpp"
 #include "lucent/version.hpp"
 
+namespace {
+// An option given an empty value (`--subedit ''`, `-o ""`) is a mistake, never "absent": the
+// commands test optional paths with empty(), so without this `--subedit ''` silently did nothing.
+void refuse_empty_values(CLI::App& app) {
+  for (CLI::Option* opt : app.get_options())
+    if (opt->get_type_size_min() > 0) {
+      const std::string name = opt->get_name();
+      // An InputError, not a CLI11 ValidationError: bad input exits 1 (docs/formats.md).
+      opt->check(CLI::Validator(
+          [name](std::string& v) {
+            if (v.empty()) throw lucent::InputError("", name, "the value is empty");
+            return std::string();
+          },
+          "", "non-empty"));
+    }
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) refuse_empty_values(*sub);
+}
+}  // namespace
+
 int main(int argc, char** argv) {
-  CLI::App app{"lucent " LUCENT_VERSION_STRING
-               " - measured anisotropic heterogeneous translucent materials (OpenCL)"};
+  CLI::App app{"lucent " LUCENT_VERSION_STRING " - measured anisotropic heterogeneous translucent materials (OpenCL)"};
   lucent::io::install_signal_cleanup();  // Ctrl-C / SIGTERM leave no temp file behind
   app.require_subcommand(1);
   app.set_version_flag("--version", LUCENT_VERSION_STRING);
@@ -24,6 +42,7 @@ int main(int argc, char** argv) {
   lucent::cli::add_edit_command(app);
   lucent::cli::add_view_command(app);
   lucent::cli::add_render_command(app);
+  refuse_empty_values(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
