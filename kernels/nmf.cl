@@ -30,6 +30,7 @@
 #ifndef ROWPASS
 #define ROWPASS 0
 #endif
+#define ALWAYS_INLINE static inline __attribute__((always_inline))
 
 // The reciprocal of d > 0 to float precision without a divide instruction (a divide stalls the
 // FMA port for ~8 cycles on AVX-512 cores): Newton steps from an exponent-flip first guess,
@@ -46,6 +47,85 @@ static inline floatv recip(const floatv d) {
 #endif
 }
 
+#if ROWPASS
+#ifndef RB
+#define RB 1
+#endif
+#ifndef TA
+#define TA TERMS
+#endif
+#define NOFF (2 * WIN_R + 1)
+// A software prefetch where the compiler has one (clang, so PoCL): a hint, never a fault.
+#if defined(__clang__)
+#define PREFETCH(p) __builtin_prefetch(p)
+#else
+#define PREFETCH(p)
+#endif
+
+// Pass A of one block of `nt` terms (from term tb): the partial FH of the RB rows at every offset of
+// the Y row at nrow (the first block starts from 0). One load of Y feeds the RB rows' FMAs.
+ALWAYS_INLINE void fh_block(const int tb, const int nt, const int first, __global const float* restrict X,
+                            __global const float* restrict Y, const int* own, const int nrow, const int dx0,
+                            const int dx1, floatv (*fh)[NOFF]) {
+  floatv xr[RB][TA];
+  UNROLL_T for (int r = 0; r < RB; ++r) UNROLL_T for (int t = 0; t < nt; ++t) xr[r][t] =
+      LOADV(X + (tb + t) * GPLANE + own[r]);
+  const __global float* yp = Y + nrow + tb * GPLANE;
+  for (int dx = dx0; dx <= dx1; ++dx) {
+    floatv a[RB];
+    UNROLL_T for (int r = 0; r < RB; ++r) a[r] = first ? (floatv)(0.0f) : fh[r][dx + WIN_R];
+    UNROLL_T for (int t = 0; t < nt; ++t) {
+      const floatv yv = LOADV(yp + dx + t * GPLANE);
+      UNROLL_T for (int r = 0; r < RB; ++r) a[r] = fma(xr[r][t], yv, a[r]);
+    }
+    UNROLL_T for (int r = 0; r < RB; ++r) fh[r][dx + WIN_R] = a[r];
+  }
+}
+
+// Pass B of one block of `nt` terms: the 2 RB nt sums in registers over the row's offsets (the
+// sums of all terms live in memory between blocks). One load of Y feeds 2 RB FMAs.
+ALWAYS_INLINE void sum_block(const int tb, const int nt, __global const float* restrict Y2, const int nrow,
+                             const int dx0, const int dx1, floatv (*ratio)[NOFF], floatv (*wm)[NOFF],
+                             floatv (*num)[TERMS], floatv (*den)[TERMS]) {
+  floatv n[RB][TB], d[RB][TB];
+  UNROLL_T for (int r = 0; r < RB; ++r) UNROLL_T for (int t = 0; t < nt; ++t) {
+    n[r][t] = num[r][tb + t];
+    d[r][t] = den[r][tb + t];
+  }
+  const __global float* yq = Y2 + nrow + tb * GPLANE;
+  for (int dx = dx0; dx <= dx1; ++dx) {
+    floatv c[RB], v[RB];
+    UNROLL_T for (int r = 0; r < RB; ++r) {
+      c[r] = ratio[r][dx + WIN_R];
+      v[r] = wm[r][dx + WIN_R];
+    }
+    UNROLL_T for (int t = 0; t < nt; ++t) {
+      const floatv yv = LOADV(yq + dx + t * GPLANE);
+      UNROLL_T for (int r = 0; r < RB; ++r) {
+        n[r][t] = fma(c[r], yv, n[r][t]);
+        d[r][t] = fma(v[r], yv, d[r][t]);
+      }
+    }
+  }
+  UNROLL_T for (int r = 0; r < RB; ++r) UNROLL_T for (int t = 0; t < nt; ++t) {
+    num[r][tb + t] = n[r][t];
+    den[r][tb + t] = d[r][t];
+  }
+}
+#endif
+
+// X_t <- X_t (num_t / den_t)^omega at one vector of points. A term without weight keeps its
+// value (also the border lanes past W, which stay 0); values below FLOOR become 0, so the factors
+// never hold subnormal floats.
+ALWAYS_INLINE void update_x(__global float* x, const floatv num, const floatv den, const float omega) {
+  const floatv xv = LOADV(x);
+  const floatv r = num / den;
+  floatv nx = xv * (omega == 1.0f ? r : pow(r, (floatv)(omega)));
+  nx = select(xv, nx, den > 0.0f);
+  nx = select(nx, (floatv)(0.0f), nx < FLOOR);
+  STOREV(nx, x);
+}
+
 // mode: 1 = update X (with_objective: D of the factors read, reduced into `partial`);
 //       0 = objective only (write_fh: FH on Omega, 0 elsewhere, into fh_out).
 // Y2 is the same buffer as Y (the one-pass loop reads the T neighbour rows a second time through
@@ -56,8 +136,90 @@ __kernel void nmf_update(__global const float* restrict P, __global const float*
                          const float c_sparse, const int weighted, const int g_at_exit, const int mode,
                          const int with_objective, const float omega, __global float* restrict fh_out,
                          const int write_fh, __global float* restrict partial, __local float* scratch) {
-  const int x0 = get_global_id(0) * VW, y = get_global_id(1);
+  const int x0 = get_global_id(0) * VW;
   float obj = 0.0f;
+#if ROWPASS
+  const int y0 = get_global_id(1) * RB;
+  if (x0 < W && y0 < Hh) {
+    const int side = 2 * R + 1;
+    const int K = side * side;
+    const int nr = min(RB, Hh - y0);  // rows of this work-item (fewer in the last block of rows)
+    const int dx0 = max(-R, -(x0 + VW - 1)), dx1 = min(R, W - 1 - x0);
+    // Rows past Hh (nr < RB) read the last row's data and are never active or written.
+    int own[RB], blk[RB];
+    UNROLL_T for (int r = 0; r < RB; ++r) {
+      const int yr = min(y0 + r, Hh - 1);
+      own[r] = (yr + top) * Wp + x0 + left;
+      blk[r] = (yr * (Wv / EB) + x0 / EB) * K * EB + x0 % EB;
+    }
+    floatv acc = (floatv)(0.0f);
+    // Sums of all T terms of the RB rows, in memory between the term blocks.
+    floatv num[RB][TERMS], den[RB][TERMS];
+    for (int r = 0; r < RB; ++r)
+      for (int t = 0; t < TERMS; ++t) num[r][t] = den[r][t] = (floatv)(0.0f);
+    // Every Y row within the window of one of the rows: row y0 + r sees it at dy = yy - y0 - r.
+    const int yy0 = max(0, y0 - R), yy1 = min(Hh - 1, y0 + nr - 1 + R);
+    for (int yy = yy0; yy <= yy1; ++yy) {
+      const int nrow = (yy + top) * Wp + x0 + left;
+      floatv fh[RB][NOFF], ratio[RB][NOFF], wm[RB][NOFF];
+      // Pass A: FH of every offset for the RB rows, TA terms of X in registers at a time.
+      {
+        int tb = 0;
+#pragma nounroll
+        for (; tb + TA <= TERMS; tb += TA) fh_block(tb, TA, tb == 0, X, Y, own, nrow, dx0, dx1, fh);
+#if TERMS % TA
+        fh_block(tb, TERMS % TA, tb == 0, X, Y, own, nrow, dx0, dx1, fh);
+#endif
+      }
+      // The two coefficients w q / FH and w of each active row's offsets (0 where inactive).
+      for (int r = 0; r < RB; ++r) {
+        const int dy = yy - y0 - r;
+        if (r >= nr || dy < -R || dy > R) {
+          for (int dx = dx0; dx <= dx1; ++dx) ratio[r][dx + WIN_R] = wm[r][dx + WIN_R] = (floatv)(0.0f);
+          continue;
+        }
+        const int krow = (dy + R) * side + R;
+        for (int dx = dx0; dx <= dx1; ++dx) {
+          const int k = krow + dx, nb = nrow + dx;
+          const floatv g = iso_value(knots + (g_at_exit ? nb : own[r]), hat[k]);
+          const floatv p = LOADV(P + blk[r] + k * EB);
+          // The same offset of the next window row: P streams from memory, and the hardware
+          // prefetcher alone leaves this loop waiting for it (docs/fitting.md).
+          PREFETCH(P + blk[r] + (k + side) * EB);
+          // P < 0 marks exits outside the sample (and lanes past W): Omega needs no index tests.
+          const intv in = (p >= 0.0f) & (g > 0.0f);
+          const floatv f = fh[r][dx + WIN_R];
+          // w q without a division for the G-weighted loss: G max(P / G - c, eps) = max(P - c G, eps G).
+          const floatv wq = weighted ? fmax(p - c_sparse * g, NMF_EPS * g) : fmax(p / g - c_sparse, NMF_EPS);
+          const floatv w = weighted ? g : (floatv)(1.0f);
+          const floatv rf = recip(f + NMF_EPS);
+          ratio[r][dx + WIN_R] = select((floatv)(0.0f), wq * rf, in);
+          wm[r][dx + WIN_R] = select((floatv)(0.0f), w, in);
+          // The log costs as much as the FMAs of a few terms: the host asks for D every few iterations.
+          if (with_objective) {
+            const floatv q = wq / w;
+            acc += select((floatv)(0.0f), w * f - wq + wq * log(fmax(q * rf, NMF_TINY)), in);
+          }
+          if (write_fh) STOREV(select((floatv)(0.0f), f, in), fh_out + blk[r] + k * EB);
+        }
+      }
+      // Pass B: the 2T sums of the RB rows, TB terms at a time.
+      if (mode) {
+        int tb = 0;
+#pragma nounroll
+        for (; tb + TB <= TERMS; tb += TB) sum_block(tb, TB, Y2, nrow, dx0, dx1, ratio, wm, num, den);
+#if TERMS % TB
+        sum_block(tb, TERMS % TB, Y2, nrow, dx0, dx1, ratio, wm, num, den);
+#endif
+      }
+    }
+    if (mode)
+      for (int r = 0; r < nr; ++r)
+        UNROLL_T for (int t = 0; t < TERMS; ++t) update_x(X + t * GPLANE + own[r], num[r][t], den[r][t], omega);
+    obj = hsumv(acc);
+  }
+#else
+  const int y = get_global_id(1);
   if (x0 < W && y < Hh) {
     const int side = 2 * R + 1;
     const int K = side * side;
@@ -66,101 +228,6 @@ __kernel void nmf_update(__global const float* restrict P, __global const float*
     const int dy0 = max(-R, -y), dy1 = min(R, Hh - 1 - y);
     const int dx0 = max(-R, -(x0 + VW - 1)), dx1 = min(R, W - 1 - x0);
     floatv acc = (floatv)(0.0f);
-#if ROWPASS
-    // Sums of all T terms, in memory between the term blocks (a variable index keeps them there).
-    floatv num[TERMS], den[TERMS];
-    for (int t = 0; t < TERMS; ++t) num[t] = den[t] = (floatv)(0.0f);
-    for (int dy = dy0; dy <= dy1; ++dy) {
-      const int krow = (dy + R) * side + R, nrow = own + dy * Wp;
-      floatv ratio[2 * WIN_R + 1], wm[2 * WIN_R + 1];
-      {
-        // Pass A: FH of every offset of the row, X in registers.
-        floatv xr[TERMS];
-        UNROLL_T for (int t = 0; t < TERMS; ++t) xr[t] = LOADV(X + t * GPLANE + own);
-        for (int dx = dx0; dx <= dx1; ++dx) {
-          const int k = krow + dx, nb = nrow + dx;
-          const floatv g = iso_value(knots + (g_at_exit ? nb : own), hat[k]);
-          const floatv p = LOADV(P + blk + k * EB);
-          // P < 0 marks exits outside the sample (and lanes past W): Omega needs no index tests.
-          const intv in = (p >= 0.0f) & (g > 0.0f);
-          const __global float* yp = Y + nb;
-          floatv f0 = (floatv)(0.0f), f1 = (floatv)(0.0f), f2 = (floatv)(0.0f), f3 = (floatv)(0.0f);
-          UNROLL_T for (int t = 0; t + 3 < TERMS; t += 4) {
-            f0 = fma(xr[t], LOADV(yp + t * GPLANE), f0);
-            f1 = fma(xr[t + 1], LOADV(yp + (t + 1) * GPLANE), f1);
-            f2 = fma(xr[t + 2], LOADV(yp + (t + 2) * GPLANE), f2);
-            f3 = fma(xr[t + 3], LOADV(yp + (t + 3) * GPLANE), f3);
-          }
-          if (TERMS & 2) {
-            f0 = fma(xr[TERMS & ~3], LOADV(yp + (TERMS & ~3) * GPLANE), f0);
-            f1 = fma(xr[(TERMS & ~3) + 1], LOADV(yp + ((TERMS & ~3) + 1) * GPLANE), f1);
-          }
-          if (TERMS & 1) f2 = fma(xr[TERMS - 1], LOADV(yp + (TERMS - 1) * GPLANE), f2);
-          const floatv fh = (f0 + f1) + (f2 + f3);
-          // w q without a division for the G-weighted loss: G max(P / G - c, eps) = max(P - c G, eps G).
-          const floatv wq = weighted ? fmax(p - c_sparse * g, NMF_EPS * g) : fmax(p / g - c_sparse, NMF_EPS);
-          const floatv w = weighted ? g : (floatv)(1.0f);
-          const floatv rf = recip(fh + NMF_EPS);
-          ratio[dx + WIN_R] = select((floatv)(0.0f), wq * rf, in);
-          wm[dx + WIN_R] = select((floatv)(0.0f), w, in);
-          // The log costs as much as the FMAs of a few terms: the host asks for D every few iterations.
-          if (with_objective) {
-            const floatv q = wq / w;
-            acc += select((floatv)(0.0f), w * fh - wq + wq * log(fmax(q * rf, NMF_TINY)), in);
-          }
-          if (write_fh) STOREV(select((floatv)(0.0f), fh, in), fh_out + blk + k * EB);
-        }
-      }
-      // Pass B: the 2T sums, TB terms at a time.
-      if (mode) {
-#pragma nounroll
-        for (int tb = 0; tb + TB <= TERMS; tb += TB) {
-          floatv n[TB], d[TB];
-          UNROLL_T for (int t = 0; t < TB; ++t) {
-            n[t] = num[tb + t];
-            d[t] = den[tb + t];
-          }
-          const __global float* yq = Y2 + nrow + tb * GPLANE;
-          for (int dx = dx0; dx <= dx1; ++dx) {
-            const floatv r = ratio[dx + WIN_R], v = wm[dx + WIN_R];
-            UNROLL_T for (int t = 0; t < TB; ++t) {
-              const floatv yv = LOADV(yq + dx + t * GPLANE);
-              n[t] = fma(r, yv, n[t]);
-              d[t] = fma(v, yv, d[t]);
-            }
-          }
-          UNROLL_T for (int t = 0; t < TB; ++t) {
-            num[tb + t] = n[t];
-            den[tb + t] = d[t];
-          }
-        }
-#if TERMS % TB
-        {
-          // The last TERMS % TB terms.
-          const int tb = TERMS - TERMS % TB;
-          floatv n[TERMS % TB], d[TERMS % TB];
-          UNROLL_T for (int t = 0; t < TERMS % TB; ++t) {
-            n[t] = num[tb + t];
-            d[t] = den[tb + t];
-          }
-          const __global float* yq = Y2 + nrow + tb * GPLANE;
-          for (int dx = dx0; dx <= dx1; ++dx) {
-            const floatv r = ratio[dx + WIN_R], v = wm[dx + WIN_R];
-            UNROLL_T for (int t = 0; t < TERMS % TB; ++t) {
-              const floatv yv = LOADV(yq + dx + t * GPLANE);
-              n[t] = fma(r, yv, n[t]);
-              d[t] = fma(v, yv, d[t]);
-            }
-          }
-          UNROLL_T for (int t = 0; t < TERMS % TB; ++t) {
-            num[tb + t] = n[t];
-            den[tb + t] = d[t];
-          }
-        }
-#endif
-      }
-    }
-#else
     const intv xl = LANES + x0;
     const intv lane_in = xl < W;
     floatv xr[TERMS], num[TERMS], den[TERMS];
@@ -204,19 +271,10 @@ __kernel void nmf_update(__global const float* restrict P, __global const float*
         if (write_fh) STOREV(select((floatv)(0.0f), fh, in), fh_out + blk + k * EB);
       }
     }
-#endif
     if (mode)
-      UNROLL_T for (int t = 0; t < TERMS; ++t) {
-        const floatv xv = LOADV(X + t * GPLANE + own);
-        const floatv r = num[t] / den[t];
-        floatv nx = xv * (omega == 1.0f ? r : pow(r, (floatv)(omega)));
-        // A term without weight keeps its value (also the border lanes past W, which stay 0);
-        // values below FLOOR become 0, so the factors never hold subnormal floats.
-        nx = select(xv, nx, den[t] > 0.0f);
-        nx = select(nx, (floatv)(0.0f), nx < FLOOR);
-        STOREV(nx, X + t * GPLANE + own);
-      }
+      UNROLL_T for (int t = 0; t < TERMS; ++t) update_x(X + t * GPLANE + own, num[t], den[t], omega);
     obj = hsumv(acc);
   }
+#endif
   group_sum(obj, scratch, partial);
 }

@@ -16,13 +16,27 @@ namespace lucent::fit {
 
 namespace {
 
+/// Point rows per work-item of the kernel (the row passes only).
+int rows_per_item(const NmfTuning& tune) {
+  return tune.row_pass ? std::clamp(tune.rows_per_item, 1, 4) : 1;
+}
+
+/// Terms of X per block of the FH pass: all T while the RB rows of X fit in half the registers.
+int fh_block(const NmfLayout& lay, const NmfTuning& tune) {
+  const int rb = rows_per_item(tune);
+  const int regs = tune.vector_width >= 16 ? 16 : 8;  // AVX-512: 32 vector registers, else 16
+  const int ta = tune.fh_block > 0 ? tune.fh_block : std::max(1, regs / rb);
+  return std::clamp(std::min(ta, lay.T), 1, 32);
+}
+
 std::string build_options(const NmfLayout& lay, double floor, const NmfTuning& tune) {
   char f[32];
   std::snprintf(f, sizeof f, "%.9gf", floor);
   return "-DVW=" + std::to_string(lay.VW) + " -DTERMS=" + std::to_string(lay.T) + " -DFLOOR=" + f +
          " -DGPLANE=" + std::to_string(lay.grid_plane()) + " -DWIN_R=" + std::to_string(lay.R) +
          " -DROWPASS=" + (tune.row_pass ? "1" : "0") + " -DTB=" + std::to_string(std::clamp(tune.term_block, 1, 32)) +
-         " -DRECIP_NEWTON=" + (tune.newton_recip ? "1" : "0");
+         " -DRECIP_NEWTON=" + (tune.newton_recip ? "1" : "0") + " -DRB=" + std::to_string(rows_per_item(tune)) +
+         " -DTA=" + std::to_string(fh_block(lay, tune));
 }
 
 int env_int(const char* name, int lo, int hi, int fallback) {
@@ -57,9 +71,11 @@ NmfTuning nmf_tuning(const Context& ctx) {
     t.vector_width = valid_width(int(w)) ? int(w) : 8;
     // Row passes with 2 TB sums in registers: float16 means AVX-512 (32 vector registers),
     // narrower widths AVX2 or SSE (16); docs/fitting.md measures the block sizes.
+    // Two point rows per work-item share every load of the other factor's rows; the divide
+    // beat the Newton reciprocal once the loads were shared (docs/fitting.md, round 3).
     t.row_pass = true;
-    t.newton_recip = true;
-    t.term_block = t.vector_width >= 16 ? 8 : 4;
+    t.newton_recip = false;
+    t.rows_per_item = 2;
   }
   if (const char* env = std::getenv("LUCENT_NMF_VW"); env && *env) {
     const int v = std::atoi(env);
@@ -68,9 +84,16 @@ NmfTuning nmf_tuning(const Context& ctx) {
     t.vector_width = v;
     if (t.entry_block > 0 && t.entry_block % v) t.entry_block = 32;
   }
-  t.term_block = env_int("LUCENT_NMF_TB", 1, 32, t.term_block);
   t.row_pass = env_int("LUCENT_NMF_ROWPASS", 0, 1, t.row_pass ? 1 : 0) == 1;
   t.newton_recip = env_int("LUCENT_NMF_NEWTON", 0, 1, t.newton_recip ? 1 : 0) == 1;
+  t.rows_per_item = env_int("LUCENT_NMF_RB", 1, 4, t.rows_per_item);
+  if (t.row_pass) {
+    // Pass B keeps 2 RB TB sums in registers, beside 2 RB coefficients: half the registers.
+    const int regs = t.vector_width >= 16 ? 16 : 8;
+    t.term_block = std::max(1, regs / (2 * std::clamp(t.rows_per_item, 1, 4)));
+  }
+  t.term_block = env_int("LUCENT_NMF_TB", 1, 32, t.term_block);
+  t.fh_block = env_int("LUCENT_NMF_TA", 0, 32, t.fh_block);
   return t;
 }
 
@@ -80,7 +103,8 @@ NmfSolver::NmfSolver(const Context& ctx, const NmfLayout& layout, int knots, dou
   if (S_ < 2) throw Error("NmfSolver: need at least 2 knots");
   if (!valid_width(lay_.VW)) throw Error("NmfSolver: vector width must be 1, 2, 4, 8 or 16");
   k_ = rt_.kernel("nmf.cl", "nmf_update", build_options(lay_, floor, tune_));
-  global_ = cl::Range(std::size_t((lay_.W + lay_.VW - 1) / lay_.VW), std::size_t(lay_.H));
+  const int rb = rows_per_item(tune_);
+  global_ = cl::Range(std::size_t((lay_.W + lay_.VW - 1) / lay_.VW), std::size_t((lay_.H + rb - 1) / rb));
   local_ = cl::Range(std::size_t(tune_.local_x), std::size_t(tune_.local_y));
   groups_ = cl::round_up(global_.x, local_.x) / local_.x * (cl::round_up(global_.y, local_.y) / local_.y);
   partial_ = rt_.alloc(groups_ * sizeof(float));

@@ -57,12 +57,17 @@ struct NmfTuning {
   bool row_pass = false;
   int term_block = 8;         ///< terms per block of sums (2 term_block accumulators in registers)
   bool newton_recip = false;  ///< reciprocal by Newton steps instead of a divide (CPUs)
+  /// Row passes only: point rows per work-item (each load of the other factor's row serves all
+  /// of them), and terms of X in registers per block of the FH pass (0: all T, up to 16 / rows).
+  int rows_per_item = 1;
+  int fh_block = 0;
 };
 
 /// The tuning for `ctx`'s device: on CPUs one work-item holds the device's native float vector
 /// width of points (PoCL: 16 with AVX-512, 8 with AVX2), on GPUs one point, with entry blocks of
 /// 32 so that a warp reads contiguous floats. $LUCENT_NMF_VW overrides the width (1, 2, 4, 8, 16),
-/// $LUCENT_NMF_TB the term block (1..32), $LUCENT_NMF_ROWPASS (0 / 1) the loop shape.
+/// $LUCENT_NMF_TB the term block (1..32), $LUCENT_NMF_ROWPASS (0 / 1) the loop shape,
+/// $LUCENT_NMF_RB the rows per work-item (1..4) and $LUCENT_NMF_TA the FH term block (1..32).
 NmfTuning nmf_tuning(const Context& ctx);
 
 /// The layout of a W x H, radius R, T-term problem for `tuning`.

@@ -49,12 +49,15 @@ std::vector<float> to_float(const std::vector<double>& v) {
 }  // namespace
 
 // One layout per kernel variant a device can get (nmf_tuning()): every vector width in both loop
-// shapes (one pass per offset, and the CPUs' row passes with the Newton reciprocal), and the GPU
-// shape (one point per work-item, entry blocks of 32, 32 x 4 work-groups). The row passes run
-// with term blocks of 1 at T = 1 (whole blocks only) and 2 at T = 5 (two blocks and a remainder).
+// shapes (one pass per offset, and the CPUs' row passes), and the GPU shape (one point per
+// work-item, entry blocks of 32, 32 x 4 work-groups). The row passes run every width with 2 point
+// rows per work-item (the CPU default), widths 1 and 16 with 1 row and width 4 with 3 rows; Hh = 11
+// leaves a partial block of rows for 2 and 3. Term blocks: 1 at T = 1; at T = 5 sums in blocks of
+// 2 (two blocks and a remainder), and the FH pass in blocks of 2 where rows > 1 (else all 5 terms).
 struct Variant {
   int vw, block, lx, ly;
   bool row_pass = false, newton = false;
+  int rows = 1;
 };
 const Variant kVariants[] = {{1, 0, 1, 8},
                              {2, 0, 1, 8},
@@ -62,11 +65,14 @@ const Variant kVariants[] = {{1, 0, 1, 8},
                              {8, 0, 1, 8},
                              {16, 0, 1, 8},
                              {1, 32, 32, 4},
-                             {1, 0, 1, 8, true, false},
-                             {2, 0, 1, 8, true, true},
-                             {4, 0, 1, 8, true, true},
-                             {8, 0, 1, 8, true, true},
-                             {16, 0, 1, 8, true, true}};
+                             {1, 0, 1, 8, true, false, 1},
+                             {16, 0, 1, 8, true, true, 1},
+                             {1, 0, 1, 8, true, true, 2},
+                             {2, 0, 1, 8, true, false, 2},
+                             {4, 0, 1, 8, true, true, 2},
+                             {8, 0, 1, 8, true, false, 2},
+                             {16, 0, 1, 8, true, false, 2},
+                             {4, 0, 1, 8, true, false, 3}};
 
 TEST_CASE("fit: nmf kernels agree with the double references", "[fit][nmf][kernel]") {
   // 13 x 11 points and R = 3: windows reach every edge, and every width leaves lanes past W.
@@ -79,6 +85,8 @@ TEST_CASE("fit: nmf kernels agree with the double references", "[fit][nmf][kerne
         tune.row_pass = v.row_pass;
         tune.newton_recip = v.newton;
         tune.term_block = T == 1 ? 1 : 2;
+        tune.rows_per_item = v.rows;
+        tune.fh_block = v.rows > 1 && T > 1 ? 2 : 0;
         const NmfLayout lay = fit::nmf_layout(13, 11, 3, T, tune);
         std::vector<float> P, iso, F, H;
         random_nmf_data(lay, knots.size(), P, iso, 7u + unsigned(T));
@@ -87,8 +95,9 @@ TEST_CASE("fit: nmf kernels agree with the double references", "[fit][nmf][kerne
         fit::NmfSolver solver(test::context(), lay, knots.size(), fit::kNmfFloor, &tune);
         solver.set_data(data);
         solver.set_factors(F, H);
-        INFO("VW = " << v.vw << ", block " << lay.EB << ", row pass " << v.row_pass << " (TB " << tune.term_block
-                     << ", Newton " << v.newton << "), T = " << T << ", loss " << to_string(loss));
+        INFO("VW = " << v.vw << ", block " << lay.EB << ", row pass " << v.row_pass << " (rows " << v.rows << ", TB "
+                     << tune.term_block << ", TA " << tune.fh_block << ", Newton " << v.newton << "), T = " << T
+                     << ", loss " << to_string(loss));
 
         // Objective and FH: float32 sums of ~1000 positive terms, tolerance 1e-5 relative.
         std::vector<double> fh_ref;
