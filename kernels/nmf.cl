@@ -55,6 +55,7 @@ static inline floatv recip(const floatv d) {
 #define TA TERMS
 #endif
 #define NOFF (2 * WIN_R + 1)
+#define TA_LAST (TERMS % TA ? TERMS % TA : TA)  // terms of the last FH block
 // A software prefetch where the compiler has one (clang, so PoCL): a hint, never a fault.
 #if defined(__clang__)
 #define PREFETCH(p) __builtin_prefetch(p)
@@ -162,25 +163,35 @@ __kernel void nmf_update(__global const float* restrict P, __global const float*
     for (int yy = yy0; yy <= yy1; ++yy) {
       const int nrow = (yy + top) * Wp + x0 + left;
       floatv fh[RB][NOFF], ratio[RB][NOFF], wm[RB][NOFF];
-      // Pass A: FH of every offset for the RB rows, TA terms of X in registers at a time.
-      {
-        int tb = 0;
-#pragma nounroll
-        for (; tb + TA <= TERMS; tb += TA) fh_block(tb, TA, tb == 0, X, Y, own, nrow, dx0, dx1, fh);
-#if TERMS % TA
-        fh_block(tb, TERMS % TA, tb == 0, X, Y, own, nrow, dx0, dx1, fh);
-#endif
-      }
-      // The two coefficients w q / FH and w of each active row's offsets (0 where inactive).
-      for (int r = 0; r < RB; ++r) {
+      // Pass A: FH of every offset for the RB rows, TA terms of X in registers at a time; the last
+      // block also forms the two coefficients w q / FH and w of each active row's offsets (0 where
+      // the row does not see this Y row), so their loads and divides overlap its FMAs.
+      int krow[RB], act[RB];
+      UNROLL_T for (int r = 0; r < RB; ++r) {
         const int dy = yy - y0 - r;
-        if (r >= nr || dy < -R || dy > R) {
-          for (int dx = dx0; dx <= dx1; ++dx) ratio[r][dx + WIN_R] = wm[r][dx + WIN_R] = (floatv)(0.0f);
-          continue;
+        act[r] = r < nr && dy >= -R && dy <= R;
+        krow[r] = (clamp(dy, -R, R) + R) * side + R;
+      }
+      int tb = 0;
+#pragma nounroll
+      for (; tb < TERMS - TA_LAST; tb += TA) fh_block(tb, TA, tb == 0, X, Y, own, nrow, dx0, dx1, fh);
+      floatv xr[RB][TA_LAST];
+      UNROLL_T for (int r = 0; r < RB; ++r) UNROLL_T for (int t = 0; t < TA_LAST; ++t) xr[r][t] =
+          LOADV(X + (tb + t) * GPLANE + own[r]);
+      const __global float* yp = Y + nrow + tb * GPLANE;
+      for (int dx = dx0; dx <= dx1; ++dx) {
+        floatv a[RB];
+        UNROLL_T for (int r = 0; r < RB; ++r) a[r] = TERMS == TA_LAST ? (floatv)(0.0f) : fh[r][dx + WIN_R];
+        UNROLL_T for (int t = 0; t < TA_LAST; ++t) {
+          const floatv yv = LOADV(yp + dx + t * GPLANE);
+          UNROLL_T for (int r = 0; r < RB; ++r) a[r] = fma(xr[r][t], yv, a[r]);
         }
-        const int krow = (dy + R) * side + R;
-        for (int dx = dx0; dx <= dx1; ++dx) {
-          const int k = krow + dx, nb = nrow + dx;
+        UNROLL_T for (int r = 0; r < RB; ++r) {
+          if (!act[r]) {
+            ratio[r][dx + WIN_R] = wm[r][dx + WIN_R] = (floatv)(0.0f);
+            continue;
+          }
+          const int k = krow[r] + dx, nb = nrow + dx;
           const floatv g = iso_value(knots + (g_at_exit ? nb : own[r]), hat[k]);
           const floatv p = LOADV(P + blk[r] + k * EB);
           // The same offset of the next window row: P streams from memory, and the hardware
@@ -188,7 +199,7 @@ __kernel void nmf_update(__global const float* restrict P, __global const float*
           PREFETCH(P + blk[r] + (k + side) * EB);
           // P < 0 marks exits outside the sample (and lanes past W): Omega needs no index tests.
           const intv in = (p >= 0.0f) & (g > 0.0f);
-          const floatv f = fh[r][dx + WIN_R];
+          const floatv f = a[r];
           // w q without a division for the G-weighted loss: G max(P / G - c, eps) = max(P - c G, eps G).
           const floatv wq = weighted ? fmax(p - c_sparse * g, NMF_EPS * g) : fmax(p / g - c_sparse, NMF_EPS);
           const floatv w = weighted ? g : (floatv)(1.0f);
