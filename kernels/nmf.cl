@@ -20,11 +20,15 @@
 //
 // Two loop shapes (ROWPASS, chosen by the host from the device):
 // ROWPASS = 0 (GPUs): one pass per offset, FH then the 2T sums, the T neighbour values read twice.
-// ROWPASS = 1 (CPUs): per window row dy, pass A forms FH (T loads, T FMAs per offset, X in T
-//   registers) and stores the two coefficients w q / FH and w of the row's 2 WIN_R + 1 offsets in a
-//   private array (L1); pass B then walks the row once per block of TB terms with 2 TB sums in
-//   registers (the sums of all T terms live in memory between blocks). Every register set fits the
-//   32 vector registers of AVX-512, where the one-pass loop needs 3T (docs/fitting.md, roofline).
+// ROWPASS = 1 (CPUs): a work-item owns RB point rows (-DRB, 2 on CPUs) of VW points. For every row
+//   of the other factor Y within the window of one of them (row y0 + r sees Y row yy at
+//   dy = yy - y0 - r), pass A forms FH of every offset of the RB rows in blocks of TA terms (-DTA:
+//   RB TA rows of X in registers), each load of Y feeding RB FMAs; its last block also forms the
+//   coefficients w q / FH and w (G from the knots, P, the mask, one divide) in a private array (L1),
+//   prefetching the next window row of P. Pass B walks the Y row once per block of TB terms with
+//   2 RB TB sums in registers (each load of Y feeds 2 RB FMAs; the sums of all terms live in memory
+//   between blocks). Every register set fits the 32 vector registers of AVX-512, where the one-pass
+//   loop needs 3T (docs/fitting.md: roofline, and the measured variants).
 #include "nmf_common.h"
 
 #ifndef ROWPASS

@@ -90,7 +90,8 @@ static inline float hsumv(floatv v) {
 
 // The isotropic term G_x(|d_k|) = w0 v[s] + w1 v[s + 1] (hat weights of offset k) of the VW points
 // whose knots start at `knots` (plane s of the knot grid at their position).
+// h.w holds the bits of the int offset s * GPLANE: no float-to-int conversion on the address path.
 static inline floatv iso_value(__global const float* knots, const float4 h) {
-  const __global float* v = knots + (int)h.z * GPLANE;
+  const __global float* v = knots + as_int(h.w);
   return h.x * LOADV(v) + h.y * LOADV(v + GPLANE);
 }

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <string>
 
@@ -128,6 +129,9 @@ std::vector<float> nmf_hat_table(const NmfLayout& lay, const RadialKnots& knots)
     hat[std::size_t(k) * 4] = h.w0;
     hat[std::size_t(k) * 4 + 1] = h.w1;
     hat[std::size_t(k) * 4 + 2] = static_cast<float>(h.s);
+    // The offset of knot plane s on the grid, as the bits of an int (no conversion in the loop).
+    const std::int32_t plane = std::int32_t(h.s) * std::int32_t(lay.grid_plane());
+    std::memcpy(&hat[std::size_t(k) * 4 + 3], &plane, sizeof plane);
   }
   return hat;
 }

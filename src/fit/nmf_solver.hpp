@@ -75,7 +75,8 @@ inline NmfLayout nmf_layout(int W, int H, int R, int T, const NmfTuning& tuning)
   return NmfLayout(W, H, R, T, tuning.vector_width, tuning.entry_block);
 }
 
-/// Hat weights of every window offset k as float4 (w0, w1, s, 0): G(|d_k|) = w0 v[s] + w1 v[s + 1].
+/// Hat weights of every window offset k as float4 (w0, w1, s, o): G(|d_k|) = w0 v[s] + w1 v[s + 1],
+/// o the bits of the int s * grid_plane() (the offset of knot plane s, read by the kernels).
 std::vector<float> nmf_hat_table(const NmfLayout& lay, const RadialKnots& knots);
 /// Knot values [i][s] as S planes on the zero-bordered factor grid, plus one zero plane.
 std::vector<float> nmf_knot_grid(const NmfLayout& lay, const std::vector<float>& iso, int S);
