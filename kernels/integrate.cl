@@ -12,12 +12,18 @@
 // T (NMF terms; 0 without factors), EDITED (edit maps present), MODE (0: accumulate M, 1: count
 // cut entries, 2: write cut entries for relighting), QUAD (1: a node used whole is evaluated by a
 // 3-point rule over its spread, 0: once at its position), EDGES (1: a node that covers part of the
-// window's edge, where R^_d drops to 0, is descended instead of used whole). Tables hold R, G, B in one float4, so one
-// profile evaluation serves the three channels (src/render/material.hpp).
+// window's edge, where R^_d drops to 0, is descended instead of used whole), AVG (1: a node used
+// whole reads its members' area-mean material tables node_mat, NODE_VALUES float4 after a flag
+// float4 per node, src/render/node_material.hpp; 0: its representative's material point). Tables
+// hold R, G, B in one float4, so one profile evaluation serves the three channels
+// (src/render/material.hpp).
 
 #if !defined(KIND) || !defined(W) || !defined(H) || !defined(R) || !defined(S) || !defined(T) || \
-    !defined(EDITED) || !defined(MODE) || !defined(QUAD) || !defined(EDGES)
-#error "KIND, W, H, R, S, T, EDITED, MODE, QUAD and EDGES must be defined"
+    !defined(EDITED) || !defined(MODE) || !defined(QUAD) || !defined(EDGES) || !defined(AVG) || !defined(NODE_VALUES)
+#error "KIND, W, H, R, S, T, EDITED, MODE, QUAD, EDGES, AVG and NODE_VALUES must be defined"
+#endif
+#if AVG && KIND == 2
+#error "the measured data have no node averages"
 #endif
 
 #define NPIX (W * H)
@@ -122,6 +128,98 @@ static float3 pair_rd(int ms, float2 ds, int mo, float2 dq, MATERIAL_ARGS) {
 #endif
 }
 
+#if AVG
+// The knot interval s and fraction u of radius r (hat_interp's; at or past the last knot: its value).
+static int knot_at(__global const float* knots, float r, float* u) {
+  if (r >= knots[S - 1]) {
+    *u = 1.0f;
+    return S - 2;
+  }
+  int s = 0;
+  for (int k = 1; k < S - 1; ++k) s += r >= knots[k];
+  *u = (r - knots[s]) / (knots[s + 1] - knots[s]);
+  return s;
+}
+
+// A node's members as the source, e already divided by the range scale: the mean over members of
+// G_j(|e|) (f_j . h_exit) with h_exit bilinear at the exit from m (the representative's material
+// point), from nm = the node's mean tables (ours: mean G[k] f[t], SubEdit: sqrt of mean P[k]).
+static float4 node_source_unscaled(__global const float4* nm, int m, float2 e, MATERIAL_ARGS) {
+  if (fabs(e.x) > WINDOW_HALF || fabs(e.y) > WINDOW_HALF) return (float4)(0.0f);
+  float u;
+  const int s = knot_at(knots, length(e), &u);
+#if KIND == 1 || T == 0
+  const float4 g = (1.0f - u) * nm[s] + u * nm[s + 1];
+#if KIND == 1
+  return g * g;
+#else
+  return fmax(g, (float4)(0.0f));
+#endif
+#else
+  const int x = m % W, y = m / W;
+  const float qx = reflect_into(x + e.x, W), qy = reflect_into(y + e.y, H);
+  const int x0 = (int)floor(qx), y0 = (int)floor(qy);
+  const float tx = qx - x0, ty = qy - y0;
+  const int x1 = min(x0 + 1, W - 1), y1 = min(y0 + 1, H - 1);
+  __global const float4* h00 = Ht + (y0 * W + x0) * T;
+  __global const float4* h10 = Ht + (y0 * W + x1) * T;
+  __global const float4* h01 = Ht + (y1 * W + x0) * T;
+  __global const float4* h11 = Ht + (y1 * W + x1) * T;
+  __global const float4* m0 = nm + s * T;
+  const float w00 = (1 - tx) * (1 - ty), w10 = tx * (1 - ty), w01 = (1 - tx) * ty, w11 = tx * ty;
+  float4 acc = (float4)(0.0f);
+  for (int t = 0; t < T; ++t)
+    acc = fma((1.0f - u) * m0[t] + u * m0[T + t], w00 * h00[t] + w10 * h10[t] + w01 * h01[t] + w11 * h11[t], acc);
+  return fmax(acc, (float4)(0.0f));
+#endif
+}
+
+// The query's side against a node (ours with factors): G_o(|e|) (f_o . mean h_{m_j}), the query
+// reading h near each member's own material point; otherwise its own profile.
+static float4 node_query_unscaled(__global const float4* nm, int m, float2 e, MATERIAL_ARGS) {
+#if KIND == 0 && T > 0
+  if (fabs(e.x) > WINDOW_HALF || fabs(e.y) > WINDOW_HALF) return (float4)(0.0f);
+  const float4 g = hat_interp(iso + m * S, knots, length(e));
+  __global const float4* f = F + m * T;
+  __global const float4* hb = nm + S * T;
+  float4 acc = (float4)(0.0f);
+  for (int t = 0; t < T; ++t) acc = fma(f[t], hb[t], acc);
+  return fmax(g, (float4)(0.0f)) * acc;
+#else
+  return profile_unscaled(m, e, MATERIAL_PASS);
+#endif
+}
+
+// Either side with the edit maps of material point m (the node's members share them: a node whose
+// members' maps differ is not averaged), as profile().
+static float4 node_side(__global const float4* nm, int m, float2 d, int source, MATERIAL_ARGS) {
+#if EDITED
+  const float4 a = vload4(0, edits + m * 8), inv_s = vload4(1, edits + m * 8);
+  if (inv_s.x == inv_s.y && inv_s.y == inv_s.z) {
+    const float2 e = d * inv_s.x;
+    const float4 p =
+        source ? node_source_unscaled(nm, m, e, MATERIAL_PASS) : node_query_unscaled(nm, m, e, MATERIAL_PASS);
+    return a * inv_s.x * inv_s.x * p;
+  }
+  float4 p3[3];
+  for (int c = 0; c < 3; ++c) {
+    const float sc = c == 0 ? inv_s.x : (c == 1 ? inv_s.y : inv_s.z);
+    p3[c] =
+        source ? node_source_unscaled(nm, m, d * sc, MATERIAL_PASS) : node_query_unscaled(nm, m, d * sc, MATERIAL_PASS);
+  }
+  return a * inv_s * inv_s * (float4)(p3[0].x, p3[1].y, p3[2].z, 0.0f);
+#else
+  return source ? node_source_unscaled(nm, m, d, MATERIAL_PASS) : node_query_unscaled(nm, m, d, MATERIAL_PASS);
+#endif
+}
+
+// R^_d of a node's members (mean tables nm, representative material point ms) to the query (eq. 3).
+static float3 node_pair_rd(__global const float4* nm, int ms, float2 ds, int mo, float2 dq, MATERIAL_ARGS) {
+  const float4 ps = node_side(nm, ms, ds, 1, MATERIAL_PASS), pq = node_side(nm, mo, dq, 0, MATERIAL_PASS);
+  return sqrt(fmax(ps, (float4)(0.0f)) * fmax(pq, (float4)(0.0f))).xyz;
+}
+#endif
+
 // A 3-D offset in a point's sample plane, in pixels: the direction of its projection onto the
 // tangent frame, the length of the 3-D distance (so thin parts transmit like a dipole would).
 static float2 plane_offset(float3 t, float3 b, float3 delta, float inv_pitch) {
@@ -151,11 +249,20 @@ static bool straddles_edge(int m, float2 d, float rho, __global const float* edi
 // po: once at np, or with QUAD the 3-point rule along the direction u to the query, 2/3 R(c) +
 // 1/6 (R(c + h u) + R(c - h u)), h = sqrt(3 u.C.u), c = np - u tr(C_perp) / (2 r): second order in
 // the node's size (src/render/reference.cpp node_weight is the reference).
+// With AVG, the node's mean material tables nm (when its flag is set) stand for its members.
 static float3 node_rd(int rep, float3 np, float4 c0, float4 c1, float3 po, float3 to, float3 bo, int mo,
                       float inv_pitch, __global const float4* vt, __global const float4* vb,
-                      __global const int* vmat, MATERIAL_ARGS) {
+                      __global const int* vmat, __global const float4* nm, MATERIAL_ARGS) {
   const int ms = vmat[rep];
   const float3 ts = vt[rep].xyz, bs = vb[rep].xyz;
+#if AVG
+  const bool avg = nm[0].x != 0.0f;
+  nm += 1;
+#define NODE_PAIR(dsv, dqv) \
+  (avg ? node_pair_rd(nm, ms, dsv, mo, dqv, MATERIAL_PASS) : pair_rd(ms, dsv, mo, dqv, MATERIAL_PASS))
+#else
+#define NODE_PAIR(dsv, dqv) pair_rd(ms, dsv, mo, dqv, MATERIAL_PASS)
+#endif
 #if QUAD
   const float3 d = po - np;
   const float r = length(d);
@@ -169,14 +276,14 @@ static float3 node_rd(int rep, float3 np, float4 c0, float4 c1, float3 po, float
   for (int k = 0; k < 3; ++k) {
     const float3 p = c + u * (k == 0 ? 0.0f : (k == 1 ? h : -h));
     const float3 dd = po - p;
-    w += (k == 0 ? 2.0f / 3.0f : 1.0f / 6.0f) *
-         pair_rd(ms, plane_offset(ts, bs, dd, inv_pitch), mo, plane_offset(to, bo, -dd, inv_pitch), MATERIAL_PASS);
+    w += (k == 0 ? 2.0f / 3.0f : 1.0f / 6.0f) * NODE_PAIR(plane_offset(ts, bs, dd, inv_pitch), plane_offset(to, bo, -dd, inv_pitch));
   }
   return w;
 #else
   const float3 dd = po - np;
-  return pair_rd(ms, plane_offset(ts, bs, dd, inv_pitch), mo, plane_offset(to, bo, -dd, inv_pitch), MATERIAL_PASS);
+  return NODE_PAIR(plane_offset(ts, bs, dd, inv_pitch), plane_offset(to, bo, -dd, inv_pitch));
 #endif
+#undef NODE_PAIR
 }
 
 #if MODE == 2
@@ -216,7 +323,7 @@ __kernel void integrate(const int n, const int n_nodes, __global const float4* r
                         __global const int* restrict vmat, __global const float4* restrict vsrc,
                         __global const float4* restrict node_lo, __global const float4* restrict node_hi,
                         __global const float4* restrict node_pos, __global const int4* restrict node_info,
-                        const float eps, const float support2, const float inv_pitch, MATERIAL_ARGS,
+                        __global const float4* restrict node_mat, const float eps, const float support2, const float inv_pitch, MATERIAL_ARGS,
                         __global float4* restrict out_m, __global int* restrict out_count,
                         __global const int* restrict offsets, __global uint* restrict out_src,
                         __global half* restrict out_w, const int stride, const float eps_cut) {
@@ -279,7 +386,7 @@ __kernel void integrate(const int n, const int n_nodes, __global const float4* r
     if (whole) {  // used whole
 #if MODE != 1
       const float3 w = node_rd(info.w, np, node_pos[3 * nd + 1], node_pos[3 * nd + 2], po, to, bo, mo, inv_pitch, vt,
-                               vb, vmat, MATERIAL_PASS);
+                               vb, vmat, node_mat + nd * (1 + NODE_VALUES), MATERIAL_PASS);
 #endif
 #if MODE == 0
       acc += w * vsrc[n + nd].xyz;

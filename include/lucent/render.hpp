@@ -140,6 +140,11 @@ struct IntegratorOptions {
   /// plane of its representative or of the query), where R^_d jumps to 0, is descended rather
   /// than used whole: one value would stand for members on both sides of the jump.
   bool window_edges = false;
+  /// A node used whole stands for its members' material by area-weighted mean tables (mean G f
+  /// and mean h over its vertices' material points; docs/rendering.md), built once per octree and
+  /// model; false: by its representative vertex's material point alone. Ours and SubEdit models;
+  /// measured samples always use the representative.
+  bool material_average = true;
   /// Node position for the whole-node evaluation: irradiance-weighted (Jensen & Buhler) or
   /// area-weighted (light-independent, what the relighting cache needs).
   bool irradiance_weighted = true;
@@ -205,8 +210,10 @@ struct Pass2Result {
   double seconds = 0;          ///< wall time of pass 2 (node sums, traversal, readback)
   double octree_seconds = 0;   ///< building the octree (first use only; cached after)
   std::size_t octree_nodes = 0, octree_bytes = 0;
-  std::size_t evaluations = 0;   ///< R^_d evaluations (pair or node)
-  std::size_t device_bytes = 0;  ///< device memory held by pass 2
+  std::size_t evaluations = 0;          ///< R^_d evaluations (pair or node)
+  std::size_t device_bytes = 0;         ///< device memory held by pass 2
+  std::size_t node_material_bytes = 0;  ///< of which the nodes' material averages
+  double node_material_seconds = 0;     ///< building them (first use with a model only; cached after)
 };
 
 struct CameraFrame {

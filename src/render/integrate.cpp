@@ -38,8 +38,12 @@ struct DeviceTables {
   }
 };
 
-std::string quad_define(const IntegratorOptions& o) {
-  return std::string(o.node_quadrature ? " -DQUAD=1" : " -DQUAD=0") + (o.window_edges ? " -DEDGES=1" : " -DEDGES=0");
+// The node-evaluation defines: quadrature, window edges and the material averages (AVG only where
+// the material has them and the options ask for them).
+std::string quad_define(const IntegratorOptions& o, const render::NodeMaterial& nm) {
+  const bool avg = o.material_average && !nm.empty();
+  return std::string(o.node_quadrature ? " -DQUAD=1" : " -DQUAD=0") + (o.window_edges ? " -DEDGES=1" : " -DEDGES=0") +
+         (avg ? " -DAVG=1 -DNODE_VALUES=" + std::to_string(nm.values) : " -DAVG=0 -DNODE_VALUES=0");
 }
 
 void check_geometry(const render::Surface& s, const RenderMaterial& m) {
@@ -105,6 +109,19 @@ void Renderer::Impl::ensure_octree(int leaf) {
   node_info = rt().upload(info, CL_MEM_READ_ONLY);
   pass2_static_bytes =
       vpos.bytes() + vt.bytes() + vb.bytes() + vmat.bytes() + node_lo.bytes() + node_hi.bytes() + node_info.bytes();
+  node_mat.reset();  // built for the old octree
+}
+
+const render::NodeMaterial& Renderer::Impl::ensure_node_material(const RenderMaterial& m, double* built_seconds) {
+  const std::uint64_t key = render::material_fingerprint(m);
+  *built_seconds = 0;
+  if (node_mat && node_mat_key == key) return *node_mat;
+  const auto t0 = std::chrono::steady_clock::now();
+  node_mat = render::build_node_material(surface, *octree, m);
+  node_mat_key = key;
+  node_mat_buf = rt().upload(node_mat->packed(), CL_MEM_READ_ONLY);
+  node_mat_seconds = *built_seconds = seconds_since(t0);
+  return *node_mat;
 }
 
 Pass2Result Renderer::integrate(const RenderMaterial& material, const std::vector<Rgbf>& E, const IntegratorOptions& o,
@@ -127,17 +144,18 @@ Pass2Result Renderer::integrate(const RenderMaterial& material, const std::vecto
   const render::MaterialEval eval(material);
   DeviceTables dt(rt, material);
   const bool brute = o.method == Integrator::BruteForce;
+  const render::NodeMaterial& nm = im.ensure_node_material(material, &r.node_material_seconds);
   t0 = std::chrono::steady_clock::now();
   const render::Sources src = render::make_sources(s, t, E, o.irradiance_weighted && !brute);
   cl::Buffer vsrc, npos;
   upload_sources(rt, src, vsrc, npos);
   const int n = int(s.size());
   cl::Buffer out = rt.alloc(std::size_t(n) * 16), counts = rt.alloc(std::size_t(n) * 4), dummy = rt.alloc(16);
-  cl::Kernel k = rt.kernel("integrate.cl", "integrate", dt.host.defines + quad_define(o) + " -DMODE=0");
+  cl::Kernel k = rt.kernel("integrate.cl", "integrate", dt.host.defines + quad_define(o, nm) + " -DMODE=0");
   const double sup = render::support_mm(s, eval);
   k.args(n, int(t.nodes.size()), im.vpos, im.vt, im.vb, im.vmat, vsrc, im.node_lo, im.node_hi, npos, im.node_info,
-         float(brute ? 0.0 : o.epsilon), float(sup * sup), float(1 / s.geometry.pitch_mm), dt.knots, dt.iso, dt.F,
-         dt.Ht, dt.edits, dt.window, out, counts, dummy, dummy, dummy, o.query_stride, 0.0f);
+         im.node_mat_buf, float(brute ? 0.0 : o.epsilon), float(sup * sup), float(1 / s.geometry.pitch_mm), dt.knots,
+         dt.iso, dt.F, dt.Ht, dt.edits, dt.window, out, counts, dummy, dummy, dummy, o.query_stride, 0.0f);
   rt.fill_zero(out);
   rt.fill_zero(counts);
   const std::size_t queries = (std::size_t(n) + std::size_t(o.query_stride) - 1) / std::size_t(o.query_stride);
@@ -154,7 +172,9 @@ Pass2Result Renderer::integrate(const RenderMaterial& material, const std::vecto
   }
   r.octree_nodes = t.nodes.size();
   r.octree_bytes = t.bytes();
-  r.device_bytes = im.pass2_static_bytes + dt.host.bytes() + vsrc.bytes() + npos.bytes() + out.bytes() + counts.bytes();
+  r.node_material_bytes = im.node_mat_buf.bytes();
+  r.device_bytes = im.pass2_static_bytes + dt.host.bytes() + vsrc.bytes() + npos.bytes() + out.bytes() +
+                   counts.bytes() + r.node_material_bytes;
   // Exit: L = M / pi, times F_t(theta_o) / Fbar_t (eq. 1's F_o, normalised so M is kept).
   const double fbar = render::diffuse_transmittance(ior);
   const Vec3 eye = s.to_mm(Vec3{camera.eye.x, camera.eye.y, camera.eye.z});
@@ -179,8 +199,9 @@ std::vector<std::array<double, 3>> Renderer::integrate_reference(const RenderMat
   const render::MaterialEval eval(material);
   const bool brute = o.method == Integrator::BruteForce;
   const render::Sources src = render::make_sources(im.surface, *im.octree, E, o.irradiance_weighted && !brute);
+  const render::NodeMaterial nm = render::build_node_material(im.surface, *im.octree, material);
   return render::reference_walk(im.surface, *im.octree, eval, src, brute ? 0.0 : o.epsilon, o.node_quadrature,
-                                o.window_edges);
+                                o.window_edges, nullptr, o.material_average && !nm.empty() ? &nm : nullptr);
 }
 
 IntegratorOptions relight_options() {
@@ -223,6 +244,8 @@ std::unique_ptr<RelightCache> Renderer::relight_cache(const RenderMaterial& mate
   cl::Runtime& rt = im.rt();
   const render::MaterialEval eval(material);
   DeviceTables dt(rt, material);
+  double nm_s = 0;
+  const render::NodeMaterial& nm = im.ensure_node_material(material, &nm_s);
   auto c = std::make_unique<RelightCache::Impl>();
   c->r = &im;
   // Area centroids: node positions, hence the weights, do not depend on the light.
@@ -236,10 +259,10 @@ std::unique_ptr<RelightCache> Renderer::relight_cache(const RenderMaterial& mate
   auto set = [&](cl::Kernel& k, const cl::Buffer& out_count, const cl::Buffer& offs, const cl::Buffer& src_b,
                  const cl::Buffer& w_b) {
     k.args(n, int(t.nodes.size()), im.vpos, im.vt, im.vb, im.vmat, c->vsrc, im.node_lo, im.node_hi, c->npos,
-           im.node_info, eps, float(sup * sup), float(1 / im.surface.geometry.pitch_mm), dt.knots, dt.iso, dt.F, dt.Ht,
-           dt.edits, dt.window, dummy, out_count, offs, src_b, w_b, 1, float(o.cut_epsilon));
+           im.node_info, im.node_mat_buf, eps, float(sup * sup), float(1 / im.surface.geometry.pitch_mm), dt.knots,
+           dt.iso, dt.F, dt.Ht, dt.edits, dt.window, dummy, out_count, offs, src_b, w_b, 1, float(o.cut_epsilon));
   };
-  cl::Kernel kc = rt.kernel("integrate.cl", "integrate", dt.host.defines + quad_define(o) + " -DMODE=1");
+  cl::Kernel kc = rt.kernel("integrate.cl", "integrate", dt.host.defines + quad_define(o, nm) + " -DMODE=1");
   set(kc, counts, dummy, dummy, dummy);
   rt.launch(kc, global, local);
   std::vector<int> cnt(n);
@@ -256,10 +279,10 @@ std::unique_ptr<RelightCache> Renderer::relight_cache(const RenderMaterial& mate
   c->offsets = rt.upload(offs, CL_MEM_READ_ONLY);
   c->src = rt.alloc(std::max<std::size_t>(16, total * 4));
   c->weights = rt.alloc(std::max<std::size_t>(16, total * 8));
-  cl::Kernel kw = rt.kernel("integrate.cl", "integrate", dt.host.defines + quad_define(o) + " -DMODE=2");
+  cl::Kernel kw = rt.kernel("integrate.cl", "integrate", dt.host.defines + quad_define(o, nm) + " -DMODE=2");
   set(kw, dummy, c->offsets, c->src, c->weights);
   rt.launch(kw, global, local);
-  c->apply = rt.kernel("integrate.cl", "apply_cut", dt.host.defines + quad_define(o) + " -DMODE=0");
+  c->apply = rt.kernel("integrate.cl", "apply_cut", dt.host.defines + quad_define(o, nm) + " -DMODE=0");
   std::vector<float> cen;
   for (const auto& nd : t.nodes) push4(cen, nd.centroid, 0.0f);  // where the node weights were taken
   c->centroid = rt.upload(cen, CL_MEM_READ_ONLY);
@@ -307,7 +330,8 @@ std::vector<Rgbf> render::device_pairs(const Context& ctx, const RenderMaterial&
   }
   cl::Buffer bms = rt.upload(ms), bmo = rt.upload(mo), bds = rt.upload(ds), bdq = rt.upload(dq);
   cl::Buffer out = rt.alloc(std::size_t(n) * 16);
-  cl::Kernel k = rt.kernel("integrate.cl", "eval_pairs", dt.host.defines + " -DQUAD=0 -DEDGES=0 -DMODE=0");
+  cl::Kernel k =
+      rt.kernel("integrate.cl", "eval_pairs", dt.host.defines + " -DQUAD=0 -DEDGES=0 -DAVG=0 -DNODE_VALUES=0 -DMODE=0");
   k.args(n, bms, bds, bmo, bdq, dt.knots, dt.iso, dt.F, dt.Ht, dt.edits, dt.window, out);
   rt.launch(k, cl::round_up(std::size_t(n), 64), 64);
   std::vector<float> v(std::size_t(n) * 4);

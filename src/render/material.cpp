@@ -128,6 +128,72 @@ std::array<double, 3> MaterialEval::pair(int mi, double dix, double diy, int mo,
   return r;
 }
 
+// The hat weights of radius r on the knots as integrate.cl's hat_interp finds them: interval s,
+// fraction u (r at or past the last knot: the last value).
+static void knot_interval(const RadialKnots& k, double r, int* s, double* u) {
+  const int S = k.size();
+  if (r >= k.radius(S - 1)) {
+    *s = S - 2, *u = 1;
+    return;
+  }
+  int i = 0;
+  for (int j = 1; j < S - 1; ++j) i += r >= k.radius(j);
+  *s = i, *u = (r - k.radius(i)) / (double(k.radius(i + 1)) - k.radius(i));
+}
+
+double MaterialEval::node_source(int c, const double* mean, int m, double dx, double dy) const {
+  const Model& md = *model_;
+  const double a = md.edits.albedo(c, m), s = md.edits.range(c, m), ex = dx / s, ey = dy / s;
+  if (std::fabs(ex) > R_ + 0.5 || std::fabs(ey) > R_ + 0.5) return 0;
+  int k;
+  double u;
+  knot_interval(md.knots(), std::sqrt(ex * ex + ey * ey), &k, &u);
+  const int T = kind_ == MaterialKind::Ours ? md.terms() : 0;
+  if (T == 0) {
+    const double g = (1 - u) * mean[k * 3 + c] + u * mean[(k + 1) * 3 + c];
+    return a / (s * s) * (kind_ == MaterialKind::SubEdit ? g * g : std::max(0.0, g));
+  }
+  // mean(G_j(r) f_j) . h at the exit, h bilinear (eq. 3 over the node's members).
+  const Factors& fac = md.factors(c);
+  const double qx = reflect(m % W_ + ex, W_), qy = reflect(double(m / W_) + ey, H_);
+  const int x0 = int(std::floor(qx)), y0 = int(std::floor(qy));
+  const double tx = qx - x0, ty = qy - y0;
+  double fh = 0;
+  for (int b = 0; b < 2; ++b)
+    for (int a2 = 0; a2 < 2; ++a2) {
+      const double w = (a2 ? tx : 1 - tx) * (b ? ty : 1 - ty);
+      if (w == 0) continue;
+      const int j = std::min(y0 + b, H_ - 1) * W_ + std::min(x0 + a2, W_ - 1);
+      for (int t = 0; t < T; ++t)
+        fh += w * ((1 - u) * mean[(k * T + t) * 3 + c] + u * mean[((k + 1) * T + t) * 3 + c]) * fac.h(t, j);
+    }
+  return a / (s * s) * std::max(0.0, fh);
+}
+
+double MaterialEval::node_query(int c, const double* mean, int m, double dx, double dy) const {
+  const Model& md = *model_;
+  const int S = md.knot_count(), T = kind_ == MaterialKind::Ours ? md.terms() : 0;
+  if (T == 0) return profile(c, m, dx, dy);  // no h: the query's own profile
+  const double a = md.edits.albedo(c, m), s = md.edits.range(c, m), ex = dx / s, ey = dy / s;
+  if (std::fabs(ex) > R_ + 0.5 || std::fabs(ey) > R_ + 0.5) return 0;
+  const double g =
+      md.radial(c, m, std::min(std::sqrt(ex * ex + ey * ey), double(md.knots().radius(md.knot_count() - 1))));
+  const Factors& fac = md.factors(c);
+  double fh = 0;  // f_o . mean h_{m_j}: the query reads h near each member's own material point
+  for (int t = 0; t < T; ++t) fh += fac.f(m, t) * mean[(S * T + t) * 3 + c];
+  return a / (s * s) * g * fh;
+}
+
+std::array<double, 3> MaterialEval::pair_node(const double* mean, int ms, double dsx, double dsy, int mo, double dqx,
+                                              double dqy) const {
+  std::array<double, 3> r{};
+  for (int c = 0; c < kChannels; ++c) {
+    const double ps = node_source(c, mean, ms, dsx, dsy), pq = node_query(c, mean, mo, dqx, dqy);
+    r[c] = std::sqrt(std::max(0.0, ps) * std::max(0.0, pq));  // eq. 3
+  }
+  return r;
+}
+
 std::size_t MaterialTables::bytes() const {
   return sizeof(float) * (knots.size() + iso.size() + F.size() + Ht.size() + edits.size() + window.size());
 }

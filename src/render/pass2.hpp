@@ -8,6 +8,7 @@
 
 #include "lucent/render.hpp"
 #include "render/material.hpp"
+#include "render/node_material.hpp"
 #include "render/octree.hpp"
 #include "render/surface.hpp"
 
@@ -34,21 +35,28 @@ void plane_offset(Vec3 t, Vec3 b, Vec3 delta, double inv_pitch, double* dx, doub
 /// R^_d from a source at `pos` with vertex `rep`'s material point and frame, to vertex `o`.
 Rgbd pair_weight(const Surface& s, const MaterialEval& m, std::uint32_t rep, Vec3 pos, std::uint32_t o);
 
+/// R^_d from octree node `node` at `pos` to vertex o: with the node's material averages where
+/// `nm` has them for it (node_material.hpp), else with its representative's material point.
+Rgbd node_pair_weight(const Surface& s, const MaterialEval& m, const NodeMaterial* nm, int node, std::uint32_t rep,
+                      Vec3 pos, std::uint32_t o);
+
 /// A node used whole, seen from vertex o: one evaluation at its position, or (quadrature) the
 /// 3-point rule along the direction to o over the node's spread: 2/3 R(c') + 1/6 (R(c' + h u) +
 /// R(c' - h u)), h = sqrt(3 u.C.u), c' = c - u tr(C_perp) / (2 r) (the lateral spread lengthens
 /// the mean distance), exact to second order in the node's size. *evals counts the evaluations.
-Rgbd node_weight(const Surface& s, const MaterialEval& m, std::uint32_t rep, Vec3 pos, const std::array<double, 6>& cov,
-                 std::uint32_t o, bool quadrature, std::size_t* evals);
+/// Its material: as node_pair_weight (nm null: the representative's).
+Rgbd node_weight(const Surface& s, const MaterialEval& m, const NodeMaterial* nm, int node, std::uint32_t rep, Vec3 pos,
+                 const std::array<double, 6>& cov, std::uint32_t o, bool quadrature, std::size_t* evals);
 
 /// Support radius (mm) of a material on this surface.
 double support_mm(const Surface& s, const MaterialEval& m);
 
 /// The octree walk of integrate.cl in double: exitance per vertex (vertex order of the surface);
-/// *evaluations gets the number of R^_d evaluations. epsilon = 0 is every pair in support.
+/// *evaluations gets the number of R^_d evaluations. epsilon = 0 is every pair in support. Nodes
+/// used whole take their material averages from nm (null: their representatives').
 std::vector<Rgbd> reference_walk(const Surface& s, const Octree& t, const MaterialEval& m, const Sources& src,
                                  double epsilon, bool quadrature, bool window_edges = false,
-                                 std::size_t* evaluations = nullptr);
+                                 std::size_t* evaluations = nullptr, const NodeMaterial* nm = nullptr);
 
 /// Every vertex pair within the support, without the octree (the walk's own reference).
 std::vector<Rgbd> reference_all_pairs(const Surface& s, const MaterialEval& m, const std::vector<Rgbf>& irradiance);

@@ -79,11 +79,22 @@ Rgbd pair_weight(const Surface& s, const MaterialEval& m, std::uint32_t rep, Vec
   return m.pair(s.material[rep], sx, sy, s.material[o], ox, oy);
 }
 
-Rgbd node_weight(const Surface& s, const MaterialEval& m, std::uint32_t rep, Vec3 pos, const std::array<double, 6>& C,
-                 std::uint32_t o, bool quadrature, std::size_t* evals) {
+Rgbd node_pair_weight(const Surface& s, const MaterialEval& m, const NodeMaterial* nm, int node, std::uint32_t rep,
+                      Vec3 pos, std::uint32_t o) {
+  if (!nm || !nm->uses(node)) return pair_weight(s, m, rep, pos, o);
+  const double inv_pitch = 1 / s.geometry.pitch_mm;
+  const Vec3 d = s.pos(o) - pos;
+  double sx, sy, ox, oy;
+  plane_offset(s.tangent[rep], s.bitangent[rep], d, inv_pitch, &sx, &sy);
+  plane_offset(s.tangent[o], s.bitangent[o], -d, inv_pitch, &ox, &oy);
+  return m.pair_node(nm->at(node), s.material[rep], sx, sy, s.material[o], ox, oy);
+}
+
+Rgbd node_weight(const Surface& s, const MaterialEval& m, const NodeMaterial* nm, int node, std::uint32_t rep, Vec3 pos,
+                 const std::array<double, 6>& C, std::uint32_t o, bool quadrature, std::size_t* evals) {
   if (!quadrature) {
     ++*evals;
-    return pair_weight(s, m, rep, pos, o);
+    return node_pair_weight(s, m, nm, node, rep, pos, o);
   }
   const Vec3 d = s.pos(o) - pos;
   const double r = length(d);
@@ -93,8 +104,8 @@ Rgbd node_weight(const Surface& s, const MaterialEval& m, std::uint32_t rep, Vec
   const double var_t = std::max(0.0, C[0] + C[1] + C[2] - var_r);
   const double h = std::min(std::sqrt(3 * std::max(var_r, 0.0)), 0.5 * r);
   const Vec3 c = pos - u * std::min(var_t / (2 * r), 0.25 * r);
-  const Rgbd w0 = pair_weight(s, m, rep, c, o), w1 = pair_weight(s, m, rep, c + u * h, o),
-             w2 = pair_weight(s, m, rep, c - u * h, o);
+  const Rgbd w0 = node_pair_weight(s, m, nm, node, rep, c, o), w1 = node_pair_weight(s, m, nm, node, rep, c + u * h, o),
+             w2 = node_pair_weight(s, m, nm, node, rep, c - u * h, o);
   *evals += 3;
   Rgbd w;
   for (int k = 0; k < 3; ++k) w[k] = (2.0 / 3.0) * w0[k] + (1.0 / 6.0) * (w1[k] + w2[k]);
@@ -106,7 +117,8 @@ double support_mm(const Surface& s, const MaterialEval& m) {
 }
 
 std::vector<Rgbd> reference_walk(const Surface& s, const Octree& t, const MaterialEval& m, const Sources& src,
-                                 double eps, bool quadrature, bool window_edges, std::size_t* evaluations) {
+                                 double eps, bool quadrature, bool window_edges, std::size_t* evaluations,
+                                 const NodeMaterial* nm) {
   const std::size_t n = s.size();
   const double sup = support_mm(s, m), sup2 = sup * sup;
   std::vector<Rgbd> out(n, Rgbd{0, 0, 0});
@@ -137,7 +149,8 @@ std::vector<Rgbd> reference_walk(const Surface& s, const Octree& t, const Materi
         whole = !m.straddles_edge(s.material[rep], sx, sy, rho) && !m.straddles_edge(s.material[o], qx, qy, rho);
       }
       if (whole) {
-        add(node_weight(s, m, t.order[node.rep], src.pos[nd], src.cov[nd], o, quadrature, &evals), src.node[nd]);
+        add(node_weight(s, m, nm, nd, t.order[node.rep], src.pos[nd], src.cov[nd], o, quadrature, &evals),
+            src.node[nd]);
         nd = node.skip;
         continue;
       }

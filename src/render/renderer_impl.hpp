@@ -8,6 +8,7 @@
 #include "cl/runtime.hpp"
 #include "lucent/render.hpp"
 #include "render/bvh.hpp"
+#include "render/node_material.hpp"
 #include "render/octree.hpp"
 #include "render/surface.hpp"
 
@@ -26,11 +27,19 @@ struct Renderer::Impl {
   // pass 2 device data in octree order
   cl::Buffer vpos, vt, vb, vmat, node_lo, node_hi, node_info;
   std::size_t pass2_static_bytes = 0;
+  // the nodes' material averages of the last model used (node_material.hpp), and their device copy
+  std::optional<render::NodeMaterial> node_mat;
+  std::uint64_t node_mat_key = 0;
+  cl::Buffer node_mat_buf;
+  double node_mat_seconds = 0;
 
   explicit Impl(const Context& c) : ctx(c) {}
   cl::Runtime& rt() const { return *ctx.runtime(); }
   /// Builds the octree (and its device arrays) for `leaf` when missing or built for another size.
   void ensure_octree(int leaf);
+  /// The node averages of `m` on the current octree (rebuilt when the model's data change);
+  /// *built_seconds gets the build time, 0 when they were cached.
+  const render::NodeMaterial& ensure_node_material(const RenderMaterial& m, double* built_seconds);
   void ensure_bvh_on_device();
   std::size_t local_size() const;
 };

@@ -76,6 +76,25 @@ inline Model heterogeneous_model(int W, int R, double pitch, int T) {
   return m;
 }
 
+/// A chessboard of two materials (squares of `square` pixels): one scatters further and is
+/// brighter, their F and H differ, so a node straddling squares mixes two distinct profiles.
+inline Model chessboard_model(int W, int R, double pitch, int T, int square) {
+  const Model a = homogeneous_model(ModelKind::Ours, W, R, pitch, 0.8, 2.5, T);
+  const Model b = homogeneous_model(ModelKind::Ours, W, R, pitch, 0.4, 1.0, T);
+  Model m = a;
+  for (int i = 0; i < m.points(); ++i) {
+    const bool dark = ((i % W) / square + (i / W) / square) % 2 == 1;
+    for (int c = 0; c < kChannels; ++c) {
+      for (int s = 0; s < m.knot_count(); ++s) m.iso(c, i)[s] = (dark ? b : a).iso(c, i)[s];
+      for (int t = 0; t < T; ++t) {
+        m.factors(c).f(i, t) = float(dark ? 0.3 + 0.5 * (t % 2) : 1.0 - 0.15 * t);
+        m.factors(c).h(t, i) = float(dark ? 0.9 - 0.1 * t : 0.4 + 0.3 * (t % 3));
+      }
+    }
+  }
+  return m;
+}
+
 /// A sample whose R_d is the reconstruction of `m` (valid entries only): a "measured" material
 /// that agrees with the model exactly.
 inline Sample sample_of(const Model& m) {

@@ -8,6 +8,7 @@
 
 #include "lucent/render.hpp"
 #include "render/bvh.hpp"
+#include "render/node_material.hpp"
 #include "render/pass2.hpp"
 #include "render_support.hpp"
 #include "support.hpp"
@@ -172,10 +173,14 @@ TEST_CASE("render kernels: integrate.cl matches the double walk for every materi
   cases[0] = {"ours", {}}, cases[1] = {"edited", {}}, cases[2] = {"subedit", {}}, cases[3] = {"measured", {}};
   cases[0].m.model = &ours, cases[1].m.model = &edited, cases[2].m.model = &sub, cases[3].m.sample = &meas;
   for (const Case& k : cases)
-    for (double eps : {0.0, 0.25}) {
-      INFO(k.name << " epsilon " << eps);
+    for (int run = 0; run < 3; ++run) {
+      const double eps = run == 0 ? 0.0 : 0.25;
+      const bool average = run != 2;         // nodes with their material averages (default) or representatives
+      if (!average && k.m.sample) continue;  // measured: always the representative
+      INFO(k.name << " epsilon " << eps << (average ? "" : ", representative material"));
       IntegratorOptions o;
       o.epsilon = eps;
+      o.material_average = average;
       o.method = eps == 0 ? Integrator::BruteForce : Integrator::Hierarchical;
       const Pass2Result dev = r.integrate(k.m, E, o, cam, 1.5);
       const auto ref = r.integrate_reference(k.m, E, o);
@@ -188,6 +193,80 @@ TEST_CASE("render kernels: integrate.cl matches the double walk for every materi
       if (eps == 0) CHECK(worst_relative(dev.exitance, ref) < 2e-4);
       CHECK(dev.evaluations > 20 * r.report().vertices);
     }
+}
+
+TEST_CASE("render kernels: node material averages are the area means of their members", "[render][kernel]") {
+  const Model ours = test::heterogeneous_model(12, 3, 0.25, 3);
+  Model edited = ours;
+  for (int c = 0; c < kChannels; ++c) edited.edits.range_scale[c].assign(ours.points(), 1.0f);
+  for (int i = 0; i < ours.points(); i += 5)
+    for (int c = 0; c < kChannels; ++c) edited.edits.range_scale[c][i] = 1.25f;
+  MappingOptions mo;
+  mo.fit_size_mm = 5;
+  const render::Surface s = render::build_surface(procedural_mesh("torus", 0.05), mo, MaterialGeometry::of(ours));
+  const render::Octree t = render::build_octree(s, 4);
+  RenderMaterial m{nullptr, &ours, "ours"};
+  const render::NodeMaterial nm = render::build_node_material(s, t, m);
+  const int S = ours.knot_count(), T = ours.terms();
+  REQUIRE(nm.values == S * T + T);
+  for (int node : {0, 1, int(t.nodes.size()) / 2, int(t.nodes.size()) - 1}) {  // root, inner, leaf
+    const auto& nd = t.nodes[std::size_t(node)];
+    CHECK(nm.uses(node));
+    for (int c = 0; c < kChannels; ++c) {
+      double area = 0, g0f1 = 0, h2 = 0;  // mean max(G[0], 0) f[1] and mean h[2]
+      for (int k = nd.begin; k < nd.end; ++k) {
+        const std::uint32_t v = t.order[k];
+        const int mp = s.material[v];
+        area += s.area[v];
+        g0f1 += s.area[v] * std::max(0.0f, ours.iso(c, mp)[0]) * ours.factors(c).f(mp, 1);
+        h2 += s.area[v] * ours.factors(c).h(2, mp);
+      }
+      CHECK(nm.at(node)[(0 * T + 1) * 3 + c] == Approx(g0f1 / area).epsilon(1e-12));
+      CHECK(nm.at(node)[(S * T + 2) * 3 + c] == Approx(h2 / area).epsilon(1e-12));
+    }
+  }
+  // A single vertex's node holds exactly its own values; varying edit maps turn averaging off.
+  const render::Octree single = render::build_octree(s, 1);
+  const render::NodeMaterial n1 = render::build_node_material(s, single, m);
+  const int leaf = int(single.nodes.size()) - 1;
+  REQUIRE(single.nodes[std::size_t(leaf)].end - single.nodes[std::size_t(leaf)].begin == 1);
+  const int mp = s.material[single.order[single.nodes[std::size_t(leaf)].begin]];
+  CHECK(n1.at(leaf)[(2 * T + 2) * 3 + 1] == Approx(std::max(0.0f, ours.iso(1, mp)[2]) * ours.factors(1).f(mp, 2)));
+  const render::NodeMaterial ne = render::build_node_material(s, t, {nullptr, &edited, "edited"});
+  CHECK_FALSE(ne.uses(0));
+  std::size_t off = 0;
+  for (std::size_t k = 0; k < t.nodes.size(); ++k) off += ne.uses(int(k)) ? 0 : 1;
+  CHECK(off > 0);
+  CHECK(off < t.nodes.size());  // leaves of one edit value keep their averages
+  const Sample meas = test::sample_of(ours);
+  CHECK(render::build_node_material(s, t, {&meas, nullptr, "measured"}).empty());
+}
+
+TEST_CASE("render kernels: material averages bring whole nodes closer to brute force on a chessboard",
+          "[render][kernel]") {
+  // Squares of 3 pixels (0.75 mm) against a 2.5 mm support: nodes used whole straddle squares,
+  // where one member's material point stands badly for the others.
+  const Model board = test::chessboard_model(24, 5, 0.25, 4, 3);
+  MappingOptions mo;
+  mo.fit_size_mm = 12;
+  Renderer r(test::context(), procedural_mesh("knot", 0.05), mo, MaterialGeometry::of(board));
+  const CameraFrame cam = r.camera({});
+  const std::vector<Rgbf> E = r.irradiance(default_lights(), cam, 1.5).irradiance;
+  const RenderMaterial m{nullptr, &board, "ours"};
+  IntegratorOptions brute;
+  brute.method = Integrator::BruteForce;
+  const auto ref = r.integrate(m, E, brute, cam, 1.5).exitance;
+  for (bool quadrature : {false, true}) {
+    IntegratorOptions o;
+    o.epsilon = 0.2;
+    o.node_quadrature = quadrature;
+    o.material_average = false;
+    const double rep = relative_rms(r.integrate(m, E, o, cam, 1.5).exitance, ref);
+    o.material_average = true;
+    const double avg = relative_rms(r.integrate(m, E, o, cam, 1.5).exitance, ref);
+    INFO("quadrature " << quadrature << ": representative " << rep << ", averages " << avg);
+    CHECK(avg < 0.7 * rep);
+  }
 }
 
 TEST_CASE("render kernels: the octree walk with epsilon 0 equals the all-pairs sum", "[render][kernel]") {

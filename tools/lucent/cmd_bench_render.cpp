@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <nlohmann/json.hpp>
 
@@ -28,9 +29,10 @@ struct BenchRenderArgs {
   std::string mesh = "procedural:knot", model, plot;
   double size_mm = 0, detail = 1;
   std::vector<double> epsilons{0.005, 0.01, 0.02, 0.05, 0.1, 0.2};
-  std::vector<double> sweep{1.0, 0.7, 0.5, 0.35};  ///< object sizes relative to the default
+  std::vector<double> sweep{1.0, 0.7, 0.5, 0.35};                   ///< object sizes relative to the default
+  std::vector<double> sweep_epsilons{IntegratorOptions{}.epsilon};  ///< epsilons at each sweep size
   int frames = 20, brute_stride = 0;
-  bool json = false, no_peak = false, quadrature = false;
+  bool json = false, no_peak = false, quadrature = false, sweep_only = false, no_average = false, subset = false;
   int leaf = 8;
   double relight_epsilon = -1, relight_walk_epsilon = 0;
   bool relight_quadrature = false;
@@ -67,6 +69,12 @@ Model synthetic_model() {
   return m;
 }
 
+// The 1-minute load average of the machine (the benchmark's figures move with it).
+double load_average() {
+  double l[1] = {0};
+  return getloadavg(l, 1) == 1 ? l[0] : -1.0;
+}
+
 std::size_t peak_rss_bytes() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
@@ -92,14 +100,38 @@ struct Run {
 };
 
 struct SweepRow {
-  double size_mm = 0, support_vertices = 0, brute_s = 0, hier_s = 0, speedup = 0, rms = 0, cpu_speedup = 0;
+  double epsilon = 0, size_mm = 0, support_vertices = 0, brute_s = 0, hier_s = 0, speedup = 0, rms = 0, cpu_speedup = 0;
   std::size_t vertices = 0;
   double evaluations_per_vertex = 0;
+  double brute_cpu = 0, hier_cpu = 0;  ///< CPU seconds
 };
 
+// The hierarchy's options of a run.
+IntegratorOptions hier_options(const BenchRenderArgs& a, double eps, int stride) {
+  IntegratorOptions h;
+  h.epsilon = eps;
+  h.node_quadrature = a.quadrature;
+  h.leaf_size = a.leaf;
+  h.material_average = !a.no_average;
+  h.query_stride = a.subset ? stride : 1;
+  return h;
+}
+
+// The hierarchy at eps against a brute-force result; --subset: on its queries only, seconds x stride.
+Run hier_run(const BenchRenderArgs& a, Renderer& r, const RenderMaterial& m, const std::vector<Rgbf>& E,
+             const CameraFrame& cam, double eps, int stride, const std::vector<Rgbf>& brute,
+             const std::vector<char>& mask) {
+  const IntegratorOptions h = hier_options(a, eps, stride);
+  const double c0 = cpu_now();
+  const Pass2Result ph = r.integrate(m, E, h, cam, kDefaultIor);
+  const double k = h.query_stride;
+  return {ph.seconds * k, rms_on(ph.exitance, brute, mask), std::size_t(double(ph.evaluations) * k),
+          (cpu_now() - c0) * k};
+}
+
 // Brute force (on every stride-th query) and the hierarchy at epsilon on one renderer.
-std::pair<Run, Run> compare(Renderer& r, const RenderMaterial& m, const std::vector<Rgbf>& E, const CameraFrame& cam,
-                            double eps, bool quadrature, int leaf, int stride, std::vector<Rgbf>* brute_out,
+std::pair<Run, Run> compare(const BenchRenderArgs& a, Renderer& r, const RenderMaterial& m, const std::vector<Rgbf>& E,
+                            const CameraFrame& cam, double eps, int stride, std::vector<Rgbf>* brute_out,
                             std::vector<char>* mask_out) {
   IntegratorOptions b;
   b.method = Integrator::BruteForce;
@@ -109,15 +141,8 @@ std::pair<Run, Run> compare(Renderer& r, const RenderMaterial& m, const std::vec
   const double cb = cpu_now() - c0;
   std::vector<char> mask(E.size());
   for (std::size_t v = 0; v < E.size(); ++v) mask[v] = pb.exitance[v][0] + pb.exitance[v][1] + pb.exitance[v][2] > 0;
-  IntegratorOptions h;
-  h.epsilon = eps;
-  h.node_quadrature = quadrature;
-  h.leaf_size = leaf;
-  c0 = cpu_now();
-  const Pass2Result ph = r.integrate(m, E, h, cam, kDefaultIor);
-  const double chh = cpu_now() - c0;
   Run rb{pb.seconds * stride, 0, pb.evaluations * std::size_t(stride), cb * stride};
-  Run rh{ph.seconds, rms_on(ph.exitance, pb.exitance, mask), ph.evaluations, chh};
+  Run rh = hier_run(a, r, m, E, cam, eps, stride, pb.exitance, mask);
   if (brute_out) *brute_out = pb.exitance;
   if (mask_out) *mask_out = mask;
   return {rb, rh};
@@ -191,9 +216,9 @@ void bench_relight(const Setup& st, Renderer& r, const CameraFrame& cam, Result&
   res.relight_walk_eps = ro.epsilon;
 }
 
-// Speedup against the vertices inside the support: the object shrinks, the support stays.
+// Speedup against the vertices inside the support: the object shrinks, the support stays; one
+// brute force per size, the hierarchy at every sweep epsilon.
 void bench_sweep(const Setup& st, double extent_mm, Result& res) {
-  const double eps = IntegratorOptions{}.epsilon;
   for (double f : st.a.sweep) {
     MappingOptions m2;
     m2.fit_size_mm = extent_mm * f;
@@ -201,10 +226,17 @@ void bench_sweep(const Setup& st, double extent_mm, Result& res) {
     const CameraFrame c2 = r2.camera({});
     const auto E2 = r2.irradiance(st.lights, c2, kDefaultIor).irradiance;
     r2.integrate(st.mat, E2, st.warm, c2, kDefaultIor);
-    const auto [rb, rh] = compare(r2, st.mat, E2, c2, eps, st.a.quadrature, st.a.leaf, res.stride, nullptr, nullptr);
+    std::vector<Rgbf> brute;
+    std::vector<char> mask;
+    const double eps0 = st.a.sweep_epsilons.front();
+    const auto [rb, rh0] = compare(st.a, r2, st.mat, E2, c2, eps0, res.stride, &brute, &mask);
     const double n = double(r2.report().vertices);
-    res.sweep.push_back({m2.fit_size_mm, double(rb.evaluations) / n, rb.seconds, rh.seconds, rb.seconds / rh.seconds,
-                         rh.rms, rb.cpu / rh.cpu, r2.report().vertices, double(rh.evaluations) / n});
+    for (double eps : st.a.sweep_epsilons) {
+      const Run rh = eps == eps0 ? rh0 : hier_run(st.a, r2, st.mat, E2, c2, eps, res.stride, brute, mask);
+      res.sweep.push_back({eps, m2.fit_size_mm, double(rb.evaluations) / n, rb.seconds, rh.seconds,
+                           rb.seconds / rh.seconds, rh.rms, rb.cpu / rh.cpu, r2.report().vertices,
+                           double(rh.evaluations) / n, rb.cpu, rh.cpu});
+    }
   }
 }
 
@@ -267,6 +299,11 @@ nlohmann::json to_json(const BenchRenderArgs& a, const Context& ctx, const Mater
       {"brute_force_stride", r.stride},
       {"default_epsilon", IntegratorOptions{}.epsilon},
       {"node_quadrature", a.quadrature},
+      {"material_average", !a.no_average},
+      {"node_material_bytes", r.warm.node_material_bytes},
+      {"node_material_seconds", r.warm.node_material_seconds},
+      {"hierarchy_on_brute_force_subset", a.subset},
+      {"load_average_1min", load_average()},
       {"leaf_size", a.leaf},
       {"relight_cut_epsilon", r.relight_eps},
       {"relight_walk_epsilon", r.relight_walk_eps},
@@ -294,7 +331,10 @@ nlohmann::json to_json(const BenchRenderArgs& a, const Context& ctx, const Mater
                                   {"speedup", r.base.first.seconds / r.curve[k].seconds},
                                   {"cpu_speedup", r.base.first.cpu / r.curve[k].cpu}});
   for (const SweepRow& s : r.sweep)
-    j["support_sweep"].push_back({{"size_mm", s.size_mm},
+    j["support_sweep"].push_back({{"epsilon", s.epsilon},
+                                  {"brute_force_cpu_seconds", s.brute_cpu},
+                                  {"hierarchy_cpu_seconds", s.hier_cpu},
+                                  {"size_mm", s.size_mm},
                                   {"vertices", s.vertices},
                                   {"support_vertices", s.support_vertices},
                                   {"brute_force_seconds", s.brute_s},
@@ -329,12 +369,17 @@ void print_table(const BenchRenderArgs& a, const Context& ctx, const Result& r) 
       "s, not included)\n",
       r.relight_eps, r.relight_build_s, r.relight_entries, double(r.relight_bytes) / 1048576.0, r.median_frame, fps,
       double(r.relight_entries) * 12 * fps * 1e-9, r.frame_cpu, r.relight_rms, r.pass1_frame);
-  fmt::print("{:>10} {:>10} {:>12} {:>12} {:>12} {:>12} {:>10} {:>12} {:>10}\n", "size mm", "vertices", "in support",
-             "evals/vertex", "brute s", "hierarchy s", "speedup", "CPU speedup", "RMS");
+  fmt::print("{:>8} {:>8} {:>9} {:>11} {:>12} {:>10} {:>10} {:>10} {:>10} {:>8} {:>11} {:>9}\n", "size mm", "epsilon",
+             "vertices", "in support", "evals/vertex", "brute s", "hier s", "brute CPU", "hier CPU", "speedup",
+             "CPU speedup", "RMS");
   for (const SweepRow& s : r.sweep)
-    fmt::print("{:>10.1f} {:>10} {:>12.0f} {:>12.0f} {:>12.2f} {:>12.3f} {:>10.1f} {:>12.1f} {:>10.5f}\n", s.size_mm,
-               s.vertices, s.support_vertices, s.evaluations_per_vertex, s.brute_s, s.hier_s, s.speedup, s.cpu_speedup,
-               s.rms);
+    fmt::print(
+        "{:>8.1f} {:>8g} {:>9} {:>11.0f} {:>12.0f} {:>10.2f} {:>10.3f} {:>10.2f} {:>10.3f} {:>8.1f} {:>11.1f} "
+        "{:>9.5f}\n",
+        s.size_mm, s.epsilon, s.vertices, s.support_vertices, s.evaluations_per_vertex, s.brute_s, s.hier_s,
+        s.brute_cpu, s.hier_cpu, s.speedup, s.cpu_speedup, s.rms);
+  fmt::print("node material averages {:.1f} MiB, built in {:.3f} s; load average {:.2f}\n",
+             double(r.warm.node_material_bytes) / 1048576.0, r.warm.node_material_seconds, load_average());
   fmt::print("peak memory {:.0f} MiB\n", double(peak_rss_bytes()) / 1048576.0);
 }
 
@@ -367,17 +412,12 @@ void run_bench_render(const BenchRenderArgs& a) {
   // The error-vs-time curve over epsilon, against one brute-force run.
   std::vector<Rgbf> brute;
   std::vector<char> mask;
-  res.base = compare(r, mat, res.p1.irradiance, cam, a.epsilons[0], a.quadrature, a.leaf, res.stride, &brute, &mask);
-  for (double eps : a.epsilons) {
-    IntegratorOptions h;
-    h.epsilon = eps;
-    h.node_quadrature = a.quadrature;
-    h.leaf_size = a.leaf;
-    const double c0 = cpu_now();
-    const Pass2Result ph = r.integrate(mat, res.p1.irradiance, h, cam, kDefaultIor);
-    res.curve.push_back({ph.seconds, rms_on(ph.exitance, brute, mask), ph.evaluations, cpu_now() - c0});
+  if (!a.sweep_only) {
+    res.base = compare(a, r, mat, res.p1.irradiance, cam, a.epsilons[0], res.stride, &brute, &mask);
+    for (double eps : a.epsilons)
+      res.curve.push_back(hier_run(a, r, mat, res.p1.irradiance, cam, eps, res.stride, brute, mask));
+    bench_relight(st, r, cam, res);
   }
-  bench_relight(st, r, cam, res);
   bench_sweep(st, res.rep.extent_mm, res);
   if (!a.plot.empty()) write_plot(a, res, outs);
   if (a.json)
@@ -398,6 +438,12 @@ void add_bench_render(CLI::App& bench) {
   cmd->add_option("--detail", a->detail, "Tessellation of a procedural mesh")->check(CLI::Range(0.01, 64.0));
   cmd->add_option("--epsilons", a->epsilons, "Epsilons of the error-vs-time curve")->delimiter(',');
   cmd->add_option("--sweep", a->sweep, "Object sizes relative to the default for the support sweep")->delimiter(',');
+  cmd->add_option("--sweep-epsilons", a->sweep_epsilons, "Epsilons at every sweep size (default: the default epsilon)")
+      ->delimiter(',');
+  cmd->add_flag("--sweep-only", a->sweep_only, "Only the support sweep (no epsilon curve, no relighting)");
+  cmd->add_flag("--no-average", a->no_average, "Nodes used whole keep their representative's material point");
+  cmd->add_flag("--subset", a->subset,
+                "Run the hierarchy on the brute force's query subset too (a quick estimate: seconds x stride)");
   cmd->add_option("--frames", a->frames, "Relighting frames")->check(CLI::Range(1, 10000))->capture_default_str();
   cmd->add_option("--brute-stride", a->brute_stride, "Time brute force on every k-th vertex (default: ~20k queries)")
       ->check(CLI::Range(1, 1000000));
