@@ -174,48 +174,28 @@ static float4 node_source_unscaled(__global const float4* nm, int m, float2 e, M
 #endif
 }
 
-// The query's side against a node (ours with factors): G_o(|e|) (f_o . mean h_{m_j}), the query
-// reading h near each member's own material point; otherwise its own profile.
-static float4 node_query_unscaled(__global const float4* nm, int m, float2 e, MATERIAL_ARGS) {
-#if KIND == 0 && T > 0
-  if (fabs(e.x) > WINDOW_HALF || fabs(e.y) > WINDOW_HALF) return (float4)(0.0f);
-  const float4 g = hat_interp(iso + m * S, knots, length(e));
-  __global const float4* f = F + m * T;
-  __global const float4* hb = nm + S * T;
-  float4 acc = (float4)(0.0f);
-  for (int t = 0; t < T; ++t) acc = fma(f[t], hb[t], acc);
-  return fmax(g, (float4)(0.0f)) * acc;
-#else
-  return profile_unscaled(m, e, MATERIAL_PASS);
-#endif
-}
-
-// Either side with the edit maps of material point m (the node's members share them: a node whose
-// members' maps differ is not averaged), as profile().
-static float4 node_side(__global const float4* nm, int m, float2 d, int source, MATERIAL_ARGS) {
+// The node's source side with the edit maps of material point m, as profile() (the node's members
+// share them: a node whose members' maps differ is not averaged).
+static float4 node_source(__global const float4* nm, int m, float2 d, MATERIAL_ARGS) {
 #if EDITED
   const float4 a = vload4(0, edits + m * 8), inv_s = vload4(1, edits + m * 8);
-  if (inv_s.x == inv_s.y && inv_s.y == inv_s.z) {
-    const float2 e = d * inv_s.x;
-    const float4 p =
-        source ? node_source_unscaled(nm, m, e, MATERIAL_PASS) : node_query_unscaled(nm, m, e, MATERIAL_PASS);
-    return a * inv_s.x * inv_s.x * p;
-  }
-  float4 p3[3];
-  for (int c = 0; c < 3; ++c) {
-    const float sc = c == 0 ? inv_s.x : (c == 1 ? inv_s.y : inv_s.z);
-    p3[c] =
-        source ? node_source_unscaled(nm, m, d * sc, MATERIAL_PASS) : node_query_unscaled(nm, m, d * sc, MATERIAL_PASS);
-  }
-  return a * inv_s * inv_s * (float4)(p3[0].x, p3[1].y, p3[2].z, 0.0f);
+  if (inv_s.x == inv_s.y && inv_s.y == inv_s.z)
+    return a * inv_s.x * inv_s.x * node_source_unscaled(nm, m, d * inv_s.x, MATERIAL_PASS);
+  const float4 pr = node_source_unscaled(nm, m, d * inv_s.x, MATERIAL_PASS),
+               pg = node_source_unscaled(nm, m, d * inv_s.y, MATERIAL_PASS),
+               pb = node_source_unscaled(nm, m, d * inv_s.z, MATERIAL_PASS);
+  return a * inv_s * inv_s * (float4)(pr.x, pg.y, pb.z, 0.0f);
 #else
-  return source ? node_source_unscaled(nm, m, d, MATERIAL_PASS) : node_query_unscaled(nm, m, d, MATERIAL_PASS);
+  return node_source_unscaled(nm, m, d, MATERIAL_PASS);
 #endif
 }
 
 // R^_d of a node's members (mean tables nm, representative material point ms) to the query (eq. 3).
+// The query side is the query's own profile read at the node's position: its lookups for the
+// members spread around that point by the node's size only (a blur of second order), whatever the
+// members' material points are.
 static float3 node_pair_rd(__global const float4* nm, int ms, float2 ds, int mo, float2 dq, MATERIAL_ARGS) {
-  const float4 ps = node_side(nm, ms, ds, 1, MATERIAL_PASS), pq = node_side(nm, mo, dq, 0, MATERIAL_PASS);
+  const float4 ps = node_source(nm, ms, ds, MATERIAL_PASS), pq = profile(mo, dq, MATERIAL_PASS);
   return sqrt(fmax(ps, (float4)(0.0f)) * fmax(pq, (float4)(0.0f))).xyz;
 }
 #endif
@@ -365,6 +345,7 @@ __kernel void integrate(const int n, const int n_nodes, __global const float4* r
       continue;
     }
     const float3 np = node_pos[3 * nd].xyz;
+    const int rep = info.w;
     const float3 dn = po - np;
 #if MODE != 0
     if (cut < 0 && gap2 > 0.0f && lo.w < eps_cut * dot(dn, dn)) {  // opens a cut node
@@ -379,13 +360,13 @@ __kernel void integrate(const int n, const int n_nodes, __global const float4* r
 #if EDGES
     if (whole) {
       const float rho = 0.5f * length(hi.xyz - lo.xyz) * inv_pitch;
-      whole = !straddles_edge(vmat[info.w], plane_offset(vt[info.w].xyz, vb[info.w].xyz, dn, inv_pitch), rho, edits) &&
+      whole = !straddles_edge(vmat[rep], plane_offset(vt[rep].xyz, vb[rep].xyz, dn, inv_pitch), rho, edits) &&
               !straddles_edge(mo, plane_offset(to, bo, -dn, inv_pitch), rho, edits);
     }
 #endif
     if (whole) {  // used whole
 #if MODE != 1
-      const float3 w = node_rd(info.w, np, node_pos[3 * nd + 1], node_pos[3 * nd + 2], po, to, bo, mo, inv_pitch, vt,
+      const float3 w = node_rd(rep, np, node_pos[3 * nd + 1], node_pos[3 * nd + 2], po, to, bo, mo, inv_pitch, vt,
                                vb, vmat, node_mat + nd * (1 + NODE_VALUES), MATERIAL_PASS);
 #endif
 #if MODE == 0
@@ -396,7 +377,6 @@ __kernel void integrate(const int n, const int n_nodes, __global const float4* r
       else ++count;
 #else
       {
-        const int rep = info.w;
         const float3 u = cut >= 0 ? cut_u : normalize(dn);
         const float3 dw = rd_slope(vmat[rep], vt[rep].xyz, vb[rep].xyz, np, u, h, po, to, bo, mo, inv_pitch, MATERIAL_PASS);
         if (cut >= 0) {

@@ -170,25 +170,12 @@ double MaterialEval::node_source(int c, const double* mean, int m, double dx, do
   return a / (s * s) * std::max(0.0, fh);
 }
 
-double MaterialEval::node_query(int c, const double* mean, int m, double dx, double dy) const {
-  const Model& md = *model_;
-  const int S = md.knot_count(), T = kind_ == MaterialKind::Ours ? md.terms() : 0;
-  if (T == 0) return profile(c, m, dx, dy);  // no h: the query's own profile
-  const double a = md.edits.albedo(c, m), s = md.edits.range(c, m), ex = dx / s, ey = dy / s;
-  if (std::fabs(ex) > R_ + 0.5 || std::fabs(ey) > R_ + 0.5) return 0;
-  const double g =
-      md.radial(c, m, std::min(std::sqrt(ex * ex + ey * ey), double(md.knots().radius(md.knot_count() - 1))));
-  const Factors& fac = md.factors(c);
-  double fh = 0;  // f_o . mean h_{m_j}: the query reads h near each member's own material point
-  for (int t = 0; t < T; ++t) fh += fac.f(m, t) * mean[(S * T + t) * 3 + c];
-  return a / (s * s) * g * fh;
-}
-
 std::array<double, 3> MaterialEval::pair_node(const double* mean, int ms, double dsx, double dsy, int mo, double dqx,
                                               double dqy) const {
   std::array<double, 3> r{};
   for (int c = 0; c < kChannels; ++c) {
-    const double ps = node_source(c, mean, ms, dsx, dsy), pq = node_query(c, mean, mo, dqx, dqy);
+    // The query side is the query's own profile at the node's position (integrate.cl node_pair_rd).
+    const double ps = node_source(c, mean, ms, dsx, dsy), pq = profile(c, mo, dqx, dqy);
     r[c] = std::sqrt(std::max(0.0, ps) * std::max(0.0, pq));  // eq. 3
   }
   return r;

@@ -39,15 +39,13 @@ class MaterialEval {
   bool straddles_edge(int m, double dx, double dy, double rho) const;
   /// R^_d of an octree node used whole (ours / SubEdit; node_material.hpp): the source side from
   /// the node's area-mean tables `mean` ([value][channel]) read at the representative's material
-  /// point ms and edit maps, the query side at mo with the node's mean h (ours with factors) or
-  /// its own profile.
+  /// point ms and edit maps, the query side the query's own profile at mo.
   std::array<double, 3> pair_node(const double* mean, int ms, double dsx, double dsy, int mo, double dqx,
                                   double dqy) const;
 
  private:
   double reflect(double q, int n) const;
   double node_source(int c, const double* mean, int m, double dx, double dy) const;
-  double node_query(int c, const double* mean, int m, double dx, double dy) const;
   const Model* model_ = nullptr;
   const Sample* sample_ = nullptr;
   MaterialKind kind_ = MaterialKind::Ours;

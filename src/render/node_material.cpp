@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "render/pass2.hpp"
+
 namespace lucent::render {
 
 namespace {
@@ -25,9 +27,28 @@ void member_terms(const Model& md, MaterialKind kind, int m, double* out) {
         const double gk = std::max(0.0, double(g[k]));
         for (int t = 0; t < T; ++t) out[(k * T + t) * 3 + c] = gk * f.f(m, t);
       }
-      for (int t = 0; t < T; ++t) out[(S * T + t) * 3 + c] = f.h(t, m);
     }
   }
+}
+
+// Largest distance (pixels) between a member's material point and where the representative's
+// frame puts it: (m_j - m_rep) against plane_offset(p_j - p_rep). Small where the mapping is
+// continuous and isometric over the node; large across a UV seam, a mirrored tile's edge or a
+// stretched chart, where members' exits m_j + d_j no longer meet.
+double mapping_defect(const Surface& s, const Octree& t, const Octree::Node& nd) {
+  const int W = s.geometry.width;
+  const std::uint32_t r = t.order[std::size_t(nd.rep)];
+  const double inv_pitch = 1 / s.geometry.pitch_mm;
+  const int mr = s.material[r];
+  double worst = 0;
+  for (int k = nd.begin; k < nd.end; ++k) {
+    const std::uint32_t v = t.order[std::size_t(k)];
+    double ox, oy;
+    plane_offset(s.tangent[r], s.bitangent[r], s.pos(v) - s.pos(r), inv_pitch, &ox, &oy);
+    const double ex = double(s.material[v] % W - mr % W) - ox, ey = double(s.material[v] / W - mr / W) - oy;
+    worst = std::max(worst, std::sqrt(ex * ex + ey * ey));
+  }
+  return worst;
 }
 
 bool same_edits(const Model& md, int a, int b) {
@@ -51,7 +72,7 @@ std::vector<float> NodeMaterial::packed() const {
   return p;
 }
 
-NodeMaterial build_node_material(const Surface& s, const Octree& t, const RenderMaterial& mat) {
+NodeMaterial build_node_material(const Surface& s, const Octree& t, const RenderMaterial& mat, double max_defect_px) {
   NodeMaterial nm;
   nm.averaged.assign(t.nodes.size(), 0);
   if (!mat.model) return nm;  // measured: the representative stays
@@ -59,7 +80,7 @@ NodeMaterial build_node_material(const Surface& s, const Octree& t, const Render
   nm.kind = md.kind() == ModelKind::SubEdit ? MaterialKind::SubEdit : MaterialKind::Ours;
   nm.S = md.knot_count();
   nm.T = nm.kind == MaterialKind::Ours ? md.terms() : 0;
-  nm.values = nm.T > 0 ? nm.S * nm.T + nm.T : nm.S;
+  nm.values = nm.T > 0 ? nm.S * nm.T : nm.S;
   const std::size_t V = std::size_t(nm.values) * 3, N = t.nodes.size();
   nm.mean.assign(N * V, 0.0);
   std::vector<double> area(N, 0.0), terms(V);
@@ -88,6 +109,8 @@ NodeMaterial build_node_material(const Surface& s, const Octree& t, const Render
     }
     nm.averaged[i] = uniform ? 1 : 0;
   }
+  for (std::size_t i = 0; i < N; ++i)  // members whose exits do not meet: the representative
+    if (nm.averaged[i] && mapping_defect(s, t, t.nodes[i]) > max_defect_px) nm.averaged[i] = 0;
   for (std::size_t i = 0; i < N; ++i) {
     double* m = nm.mean.data() + i * V;
     if (area[i] > 0) {

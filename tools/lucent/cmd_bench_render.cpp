@@ -26,13 +26,14 @@ namespace lucent::cli {
 namespace {
 
 struct BenchRenderArgs {
-  std::string mesh = "procedural:knot", model, plot;
+  std::string mesh = "procedural:knot", model, plot, mapping = "auto";
   double size_mm = 0, detail = 1;
   std::vector<double> epsilons{0.005, 0.01, 0.02, 0.05, 0.1, 0.2};
   std::vector<double> sweep{1.0, 0.7, 0.5, 0.35};                   ///< object sizes relative to the default
   std::vector<double> sweep_epsilons{IntegratorOptions{}.epsilon};  ///< epsilons at each sweep size
   int frames = 20, brute_stride = 0;
-  bool json = false, no_peak = false, quadrature = false, sweep_only = false, no_average = false, subset = false;
+  bool json = false, no_peak = false, quadrature = false, sweep_only = false, no_average = false, subset = false,
+       window_edges = false;
   int leaf = 8;
   double relight_epsilon = -1, relight_walk_epsilon = 0;
   bool relight_quadrature = false;
@@ -113,6 +114,7 @@ IntegratorOptions hier_options(const BenchRenderArgs& a, double eps, int stride)
   h.node_quadrature = a.quadrature;
   h.leaf_size = a.leaf;
   h.material_average = !a.no_average;
+  h.window_edges = a.window_edges;
   h.query_stride = a.subset ? stride : 1;
   return h;
 }
@@ -221,6 +223,7 @@ void bench_relight(const Setup& st, Renderer& r, const CameraFrame& cam, Result&
 void bench_sweep(const Setup& st, double extent_mm, Result& res) {
   for (double f : st.a.sweep) {
     MappingOptions m2;
+    m2.mode = mapping_mode_from_string(st.a.mapping);
     m2.fit_size_mm = extent_mm * f;
     Renderer r2(st.ctx, st.mesh, m2, st.g);
     const CameraFrame c2 = r2.camera({});
@@ -399,6 +402,7 @@ void run_bench_render(const BenchRenderArgs& a) {
   st.warm.leaf_size = a.leaf;
   st.warm.epsilon = 1e6;  // builds the octree and the kernel, evaluates little
   MappingOptions mo;
+  mo.mode = mapping_mode_from_string(a.mapping);
   mo.fit_size_mm = a.size_mm;
   const double t0 = now();
   Renderer r(ctx, mesh, mo, st.g);
@@ -433,6 +437,8 @@ void add_bench_render(CLI::App& bench) {
   auto* cmd =
       bench.add_subcommand("render", "Renderer speed: pass 2 over epsilon, relighting frames/s, speedup vs support");
   cmd->add_option("--mesh", a->mesh, "Mesh (.glb/.gltf or procedural:<name>)")->capture_default_str();
+  cmd->add_option("--mapping", a->mapping, "Mapping: auto (UV when the mesh has them), uv, planar, triplanar")
+      ->capture_default_str();
   cmd->add_option("--model", a->model, "Model file (default: a synthetic 32x32, R = 8, T = 8 model)");
   cmd->add_option("--size-mm", a->size_mm, "Object size in mm (default: 10 window radii)")->check(CLI::PositiveNumber);
   cmd->add_option("--detail", a->detail, "Tessellation of a procedural mesh")->check(CLI::Range(0.01, 64.0));
@@ -441,6 +447,7 @@ void add_bench_render(CLI::App& bench) {
   cmd->add_option("--sweep-epsilons", a->sweep_epsilons, "Epsilons at every sweep size (default: the default epsilon)")
       ->delimiter(',');
   cmd->add_flag("--sweep-only", a->sweep_only, "Only the support sweep (no epsilon curve, no relighting)");
+  cmd->add_flag("--window-edges", a->window_edges, "Descend nodes that cover the window's edge");
   cmd->add_flag("--no-average", a->no_average, "Nodes used whole keep their representative's material point");
   cmd->add_flag("--subset", a->subset,
                 "Run the hierarchy on the brute force's query subset too (a quick estimate: seconds x stride)");
