@@ -141,9 +141,9 @@ static int knot_at(__global const float* knots, float r, float* u) {
   return s;
 }
 
-// A node's members as the source, e already divided by the range scale: the mean over members of
-// G_j(|e|) (f_j . h_exit) with h_exit bilinear at the exit from m (the representative's material
-// point), from nm = the node's mean tables (ours: mean G[k] f[t], SubEdit: sqrt of mean P[k]).
+// A node's members as the source, e already divided by the range scale: mean G_j(|e|) times
+// (mean f_j . h_exit), h_exit bilinear at the exit from m (the representative's material point),
+// from nm = the node's mean tables (ours: mean G[k] then mean f[t]; SubEdit: sqrt of mean P[k]).
 static float4 node_source_unscaled(__global const float4* nm, int m, float2 e, MATERIAL_ARGS) {
   if (fabs(e.x) > WINDOW_HALF || fabs(e.y) > WINDOW_HALF) return (float4)(0.0f);
   float u;
@@ -165,12 +165,11 @@ static float4 node_source_unscaled(__global const float4* nm, int m, float2 e, M
   __global const float4* h10 = Ht + (y0 * W + x1) * T;
   __global const float4* h01 = Ht + (y1 * W + x0) * T;
   __global const float4* h11 = Ht + (y1 * W + x1) * T;
-  __global const float4* m0 = nm + s * T;
   const float w00 = (1 - tx) * (1 - ty), w10 = tx * (1 - ty), w01 = (1 - tx) * ty, w11 = tx * ty;
   float4 acc = (float4)(0.0f);
-  for (int t = 0; t < T; ++t)
-    acc = fma((1.0f - u) * m0[t] + u * m0[T + t], w00 * h00[t] + w10 * h10[t] + w01 * h01[t] + w11 * h11[t], acc);
-  return fmax(acc, (float4)(0.0f));
+  __global const float4* f = nm + S;  // the members' mean f after their mean G
+  for (int t = 0; t < T; ++t) acc = fma(f[t], w00 * h00[t] + w10 * h10[t] + w01 * h01[t] + w11 * h11[t], acc);
+  return fmax((1.0f - u) * nm[s] + u * nm[s + 1], (float4)(0.0f)) * acc;
 #endif
 }
 

@@ -148,12 +148,12 @@ double MaterialEval::node_source(int c, const double* mean, int m, double dx, do
   int k;
   double u;
   knot_interval(md.knots(), std::sqrt(ex * ex + ey * ey), &k, &u);
-  const int T = kind_ == MaterialKind::Ours ? md.terms() : 0;
+  const int S = md.knot_count(), T = kind_ == MaterialKind::Ours ? md.terms() : 0;
   if (T == 0) {
     const double g = (1 - u) * mean[k * 3 + c] + u * mean[(k + 1) * 3 + c];
     return a / (s * s) * (kind_ == MaterialKind::SubEdit ? g * g : std::max(0.0, g));
   }
-  // mean(G_j(r) f_j) . h at the exit, h bilinear (eq. 3 over the node's members).
+  // mean G_j(r) times mean f_j . h at the exit, h bilinear (eq. 3 over the node's members).
   const Factors& fac = md.factors(c);
   const double qx = reflect(m % W_ + ex, W_), qy = reflect(double(m / W_) + ey, H_);
   const int x0 = int(std::floor(qx)), y0 = int(std::floor(qy));
@@ -164,10 +164,9 @@ double MaterialEval::node_source(int c, const double* mean, int m, double dx, do
       const double w = (a2 ? tx : 1 - tx) * (b ? ty : 1 - ty);
       if (w == 0) continue;
       const int j = std::min(y0 + b, H_ - 1) * W_ + std::min(x0 + a2, W_ - 1);
-      for (int t = 0; t < T; ++t)
-        fh += w * ((1 - u) * mean[(k * T + t) * 3 + c] + u * mean[((k + 1) * T + t) * 3 + c]) * fac.h(t, j);
+      for (int t = 0; t < T; ++t) fh += w * fac.h(t, j) * mean[(S + t) * 3 + c];  // mean f . h_exit
     }
-  return a / (s * s) * std::max(0.0, fh);
+  return a / (s * s) * std::max(0.0, (1 - u) * mean[k * 3 + c] + u * mean[(k + 1) * 3 + c]) * fh;
 }
 
 std::array<double, 3> MaterialEval::pair_node(const double* mean, int ms, double dsx, double dsy, int mo, double dqx,

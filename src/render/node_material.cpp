@@ -23,10 +23,8 @@ void member_terms(const Model& md, MaterialKind kind, int m, double* out) {
       for (int k = 0; k < S; ++k) out[k * 3 + c] = std::max(0.0, double(g[k]));
     } else {
       const Factors& f = md.factors(c);
-      for (int k = 0; k < S; ++k) {
-        const double gk = std::max(0.0, double(g[k]));
-        for (int t = 0; t < T; ++t) out[(k * T + t) * 3 + c] = gk * f.f(m, t);
-      }
+      for (int k = 0; k < S; ++k) out[k * 3 + c] = std::max(0.0, double(g[k]));
+      for (int t = 0; t < T; ++t) out[(S + t) * 3 + c] = f.f(m, t);
     }
   }
 }
@@ -80,7 +78,7 @@ NodeMaterial build_node_material(const Surface& s, const Octree& t, const Render
   nm.kind = md.kind() == ModelKind::SubEdit ? MaterialKind::SubEdit : MaterialKind::Ours;
   nm.S = md.knot_count();
   nm.T = nm.kind == MaterialKind::Ours ? md.terms() : 0;
-  nm.values = nm.T > 0 ? nm.S * nm.T : nm.S;
+  nm.values = nm.T > 0 ? nm.S + nm.T : nm.S;
   const std::size_t V = std::size_t(nm.values) * 3, N = t.nodes.size();
   nm.mean.assign(N * V, 0.0);
   std::vector<double> area(N, 0.0), terms(V);

@@ -16,12 +16,13 @@ namespace lucent::render {
 /// For a node used whole, R^_d = sqrt(P_s P_q) (eq. 3) summed over its members j. Where the mapping
 /// is continuous and isometric over the node, member j (material point m_j, offset d_j to the
 /// query) exits at m_j + d_j, the same point for every j, so the source side G_{m_j}(r)
-/// (f_{m_j} . h_exit) has a common h_exit and its member mean is
-/// (sum over the hat weights of r) mean(G_{m_j}[k] f_{m_j}[t]) . h_exit: exact for that mapping
-/// (the representative's own G and f are a one-member sample of it). The query side
+/// (f_{m_j} . h_exit) has a common h_exit and its member mean is linear in the members' G and f:
+/// mean(G_j(r) f_j) . h_exit, which the node approximates by mean G_j(r) (mean f_j . h_exit) (the
+/// representative's own G and f are a one-member sample of it; the exact S x T table of mean
+/// G[k] f[t] was measured too: 4.6x the memory for no less error on the dragon). The query side
 /// G_{m_o}(r) (f_{m_o} . h_{m_o + d_q}) belongs to the query; its lookups spread by the node's size
 /// around the one at the node's position, so it stays as it is. Per node and channel:
-///   ours, T > 0:  M[k][t] = mean max(G_j[k], 0) f_j[t]  (S x T)
+///   ours, T > 0:  mean max(G_j[k], 0) (S), then mean f_j[t] (T)
 ///   ours, T = 0:  mean max(G_j[k], 0)  (S)
 ///   SubEdit:      sqrt(mean P_j[k])  (S; the kernel interpolates sqrt P, so the knots hold P's mean)
 ///   measured:     nothing (the tables are too big to average: the representative stays)

@@ -208,20 +208,20 @@ TEST_CASE("render kernels: node material averages are the area means of their me
   RenderMaterial m{nullptr, &ours, "ours"};
   const render::NodeMaterial nm = render::build_node_material(s, t, m);
   const int S = ours.knot_count(), T = ours.terms();
-  REQUIRE(nm.values == S * T);
+  REQUIRE(nm.values == S + T);
   for (int node : {0, 1, int(t.nodes.size()) / 2, int(t.nodes.size()) - 1}) {  // root, inner, leaf
     const auto& nd = t.nodes[std::size_t(node)];
     for (int c = 0; c < kChannels; ++c) {
-      double area = 0, g0f1 = 0, g2f0 = 0;  // mean max(G[0], 0) f[1] and max(G[2], 0) f[0]
+      double area = 0, g2 = 0, f1 = 0;  // mean max(G[2], 0) and mean f[1]
       for (int k = nd.begin; k < nd.end; ++k) {
         const std::uint32_t v = t.order[k];
         const int mp = s.material[v];
         area += s.area[v];
-        g0f1 += s.area[v] * std::max(0.0f, ours.iso(c, mp)[0]) * ours.factors(c).f(mp, 1);
-        g2f0 += s.area[v] * std::max(0.0f, ours.iso(c, mp)[2]) * ours.factors(c).f(mp, 0);
+        g2 += s.area[v] * std::max(0.0f, ours.iso(c, mp)[2]);
+        f1 += s.area[v] * ours.factors(c).f(mp, 1);
       }
-      CHECK(nm.at(node)[(0 * T + 1) * 3 + c] == Approx(g0f1 / area).epsilon(1e-12));
-      CHECK(nm.at(node)[(2 * T + 0) * 3 + c] == Approx(g2f0 / area).epsilon(1e-12));
+      CHECK(nm.at(node)[2 * 3 + c] == Approx(g2 / area).epsilon(1e-12));
+      CHECK(nm.at(node)[(S + 1) * 3 + c] == Approx(f1 / area).epsilon(1e-12));
     }
   }
   // A single vertex's node holds exactly its own values; varying edit maps turn averaging off.
@@ -230,7 +230,8 @@ TEST_CASE("render kernels: node material averages are the area means of their me
   const int leaf = int(single.nodes.size()) - 1;
   REQUIRE(single.nodes[std::size_t(leaf)].end - single.nodes[std::size_t(leaf)].begin == 1);
   const int mp = s.material[single.order[single.nodes[std::size_t(leaf)].begin]];
-  CHECK(n1.at(leaf)[(2 * T + 2) * 3 + 1] == Approx(std::max(0.0f, ours.iso(1, mp)[2]) * ours.factors(1).f(mp, 2)));
+  CHECK(n1.at(leaf)[3 * 3 + 1] == Approx(std::max(0.0f, ours.iso(1, mp)[3])));
+  CHECK(n1.at(leaf)[(S + 2) * 3 + 1] == Approx(ours.factors(1).f(mp, 2)));
   const render::NodeMaterial ne = render::build_node_material(s, t, {nullptr, &edited, "edited"});
   // Averaged: every small node of a smooth mapping, not the root (the torus's UVs wrap around it).
   CHECK_FALSE(nm.uses(0));
