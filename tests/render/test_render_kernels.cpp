@@ -270,7 +270,7 @@ TEST_CASE("render kernels: material averages bring whole nodes closer to brute f
     o.material_average = true;
     const double avg = relative_rms(r.integrate(m, E, o, cam, 1.5).exitance, ref);
     INFO("quadrature " << quadrature << ": representative " << rep << ", averages " << avg);
-    CHECK(avg < 0.85 * rep);  // measured: 0.75 (2.94% -> 2.21% without, 2.52% -> 1.87% with quadrature)
+    CHECK(avg < 0.85 * rep);  // measured: 0.77 (2.94% -> 2.26% without, 2.52% -> 1.83% with quadrature)
   }
 }
 
