@@ -163,7 +163,7 @@ struct IntegratorOptions {
 
 /// Options for relight_cache(): the walk at the default epsilon, its entries aggregated on the
 /// cut at cut_epsilon 0.15 (a frame's cost is the number of cached entries alone), area-centroid
-/// node positions (light-independent).
+/// node positions (light-independent), representatives' material points (material_average off).
 IntegratorOptions relight_options();
 
 /// Refractive index used when a scene gives none (the acquisition's default materials).

@@ -208,6 +208,9 @@ IntegratorOptions relight_options() {
   IntegratorOptions o;
   o.cut_epsilon = 0.15;
   o.irradiance_weighted = false;
+  // Measured on the dragon: 0.970% RMS with the representatives' material points, 0.985% with the
+  // node averages (docs/rendering.md): the cache keeps the representatives.
+  o.material_average = false;
   return o;
 }
 

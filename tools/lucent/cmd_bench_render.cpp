@@ -182,7 +182,7 @@ void bench_relight(const Setup& st, Renderer& r, const CameraFrame& cam, Result&
   if (st.a.relight_epsilon >= 0) ro.cut_epsilon = st.a.relight_epsilon;
   if (st.a.relight_walk_epsilon > 0) ro.epsilon = st.a.relight_walk_epsilon;
   ro.node_quadrature = st.a.relight_quadrature;
-  ro.material_average = !st.a.no_average;
+  ro.material_average = ro.material_average && !st.a.no_average;
   ro.leaf_size = st.a.leaf;
   auto cache = r.relight_cache(st.mat, ro);
   std::vector<double> frame_s, pass1_s, frame_cpu;
@@ -450,7 +450,7 @@ void add_bench_render(CLI::App& bench) {
   cmd->add_flag("--sweep-only", a->sweep_only, "Only the support sweep (no epsilon curve, no relighting)");
   cmd->add_flag("--window-edges", a->window_edges, "Descend nodes that cover the window's edge");
   cmd->add_flag("--no-average", a->no_average,
-                "Nodes used whole keep their representative's material point (hierarchy and relighting)");
+                "Nodes used whole keep their representative's material point (the relighting cache always does)");
   cmd->add_flag("--subset", a->subset,
                 "Run the hierarchy on the brute force's query subset too (a quick estimate: seconds x stride)");
   cmd->add_option("--frames", a->frames, "Relighting frames")->check(CLI::Range(1, 10000))->capture_default_str();
