@@ -38,10 +38,14 @@
 #define MATERIAL_PASS knots, iso, F, Ht, edits, window
 
 // Reflects a sample coordinate back into [0, n - 1] (the data ends at the sample's edge).
+// Inside the sample (most lookups) fmod's result is |q| itself: skipping the call is exact, and
+// PoCL's fmod is a library call that took a quarter of pass 2's CPU time (perf, docs/rendering.md).
 static float reflect_into(float q, int n) {
   if (n == 1) return 0.0f;
+  q = fabs(q);
+  if (q <= n - 1) return q;
   const float period = 2.0f * (n - 1);
-  q = fmod(fabs(q), period);
+  q = fmod(q, period);
   return q > n - 1 ? period - q : q;
 }
 
