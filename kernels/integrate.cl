@@ -45,7 +45,7 @@ static float reflect_into(float q, int n) {
   q = fabs(q);
   if (q <= n - 1) return q;
   const float period = 2.0f * (n - 1);
-  q = fmod(q, period);
+  if (q >= period) q = fmod(q, period);  // below one period fmod is the identity too
   return q > n - 1 ? period - q : q;
 }
 
@@ -58,6 +58,30 @@ static float4 hat_interp(__global const float4* v, __global const float* knots, 
   const float t = (r - knots[s]) / (knots[s + 1] - knots[s]);
   return (1.0f - t) * v[s] + t * v[s + 1];
 }
+
+#if KIND != 2 && T > 0
+// f . h_exit, h_exit bilinear between the four texels' T terms: sum_t f[t] (w00 h00[t] + w10 h10[t] +
+// w01 h01[t] + w11 h11[t]). Two terms a step (8 wide): the loop was half of profile()'s CPU time
+// (perf); only the order of the float sum changes.
+static float4 nmf_dot(__global const float4* f, __global const float4* h00, __global const float4* h10,
+                      __global const float4* h01, __global const float4* h11, float w00, float w10, float w01,
+                      float w11) {
+  float4 acc = (float4)(0.0f);
+#if T >= 2
+  float8 acc8 = (float8)(0.0f);
+  for (int t = 0; t + 1 < T; t += 2) {
+    const float8 h = w00 * vload8(0, (__global const float*)(h00 + t)) + w10 * vload8(0, (__global const float*)(h10 + t)) +
+                     w01 * vload8(0, (__global const float*)(h01 + t)) + w11 * vload8(0, (__global const float*)(h11 + t));
+    acc8 = fma(vload8(0, (__global const float*)(f + t)), h, acc8);
+  }
+  acc = acc8.lo + acc8.hi;
+#endif
+#if T % 2
+  acc = fma(f[T - 1], w00 * h00[T - 1] + w10 * h10[T - 1] + w01 * h01[T - 1] + w11 * h11[T - 1], acc);
+#endif
+  return acc;
+}
+#endif
 
 #if KIND != 2
 // P^_x(e) for all channels at material point m, e already divided by the range scale (eq. 3):
@@ -79,11 +103,8 @@ static float4 profile_unscaled(int m, float2 e, MATERIAL_ARGS) {
   __global const float4* h10 = Ht + (y0 * W + x1) * T;
   __global const float4* h01 = Ht + (y1 * W + x0) * T;
   __global const float4* h11 = Ht + (y1 * W + x1) * T;
-  __global const float4* f = F + m * T;
   const float w00 = (1 - tx) * (1 - ty), w10 = tx * (1 - ty), w01 = (1 - tx) * ty, w11 = tx * ty;
-  float4 acc = (float4)(0.0f);
-  for (int t = 0; t < T; ++t) acc = fma(f[t], w00 * h00[t] + w10 * h10[t] + w01 * h01[t] + w11 * h11[t], acc);
-  return fmax(g, (float4)(0.0f)) * acc;
+  return fmax(g, (float4)(0.0f)) * nmf_dot(F + m * T, h00, h10, h01, h11, w00, w10, w01, w11);
 #endif
 }
 
@@ -170,10 +191,8 @@ static float4 node_source_unscaled(__global const float4* nm, int m, float2 e, M
   __global const float4* h01 = Ht + (y1 * W + x0) * T;
   __global const float4* h11 = Ht + (y1 * W + x1) * T;
   const float w00 = (1 - tx) * (1 - ty), w10 = tx * (1 - ty), w01 = (1 - tx) * ty, w11 = tx * ty;
-  float4 acc = (float4)(0.0f);
-  __global const float4* f = nm + S;  // the members' mean f after their mean G
-  for (int t = 0; t < T; ++t) acc = fma(f[t], w00 * h00[t] + w10 * h10[t] + w01 * h01[t] + w11 * h11[t], acc);
-  return fmax((1.0f - u) * nm[s] + u * nm[s + 1], (float4)(0.0f)) * acc;
+  // nm + S: the members' mean f after their mean G
+  return fmax((1.0f - u) * nm[s] + u * nm[s + 1], (float4)(0.0f)) * nmf_dot(nm + S, h00, h10, h01, h11, w00, w10, w01, w11);
 #endif
 }
 
