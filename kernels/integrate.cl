@@ -148,7 +148,11 @@ static float3 pair_rd(int ms, float2 ds, int mo, float2 dq, MATERIAL_ARGS) {
 #if KIND == 2
   return 0.5f * (measured(ms, ds, MATERIAL_PASS) + measured(mo, dq, MATERIAL_PASS)).xyz;
 #else
-  const float4 ps = profile(ms, ds, MATERIAL_PASS), pq = profile(mo, dq, MATERIAL_PASS);
+  // A source side of 0 (the offset outside the window: a third of brute force's pairs, whose
+  // support is the window's circumscribed circle) makes the product 0 whatever the query side is.
+  const float4 ps = profile(ms, ds, MATERIAL_PASS);
+  if (!(ps.x > 0.0f || ps.y > 0.0f || ps.z > 0.0f)) return (float3)(0.0f);
+  const float4 pq = profile(mo, dq, MATERIAL_PASS);
   return sqrt(fmax(ps, (float4)(0.0f)) * fmax(pq, (float4)(0.0f))).xyz;
 #endif
 }
@@ -217,7 +221,9 @@ static float4 node_source(__global const float4* nm, int m, float2 d, MATERIAL_A
 // members spread around that point by the node's size only (a blur of second order), whatever the
 // members' material points are.
 static float3 node_pair_rd(__global const float4* nm, int ms, float2 ds, int mo, float2 dq, MATERIAL_ARGS) {
-  const float4 ps = node_source(nm, ms, ds, MATERIAL_PASS), pq = profile(mo, dq, MATERIAL_PASS);
+  const float4 ps = node_source(nm, ms, ds, MATERIAL_PASS);
+  if (!(ps.x > 0.0f || ps.y > 0.0f || ps.z > 0.0f)) return (float3)(0.0f);  // as pair_rd
+  const float4 pq = profile(mo, dq, MATERIAL_PASS);
   return sqrt(fmax(ps, (float4)(0.0f)) * fmax(pq, (float4)(0.0f))).xyz;
 }
 #endif
