@@ -70,8 +70,9 @@ static float4 nmf_dot(__global const float4* f, __global const float4* h00, __gl
 #if T >= 2
   float8 acc8 = (float8)(0.0f);
   for (int t = 0; t + 1 < T; t += 2) {
-    const float8 h = w00 * vload8(0, (__global const float*)(h00 + t)) + w10 * vload8(0, (__global const float*)(h10 + t)) +
-                     w01 * vload8(0, (__global const float*)(h01 + t)) + w11 * vload8(0, (__global const float*)(h11 + t));
+    const float8 h =
+        w00 * vload8(0, (__global const float*)(h00 + t)) + w10 * vload8(0, (__global const float*)(h10 + t)) +
+        w01 * vload8(0, (__global const float*)(h01 + t)) + w11 * vload8(0, (__global const float*)(h11 + t));
     acc8 = fma(vload8(0, (__global const float*)(f + t)), h, acc8);
   }
   acc = acc8.lo + acc8.hi;
@@ -196,7 +197,8 @@ static float4 node_source_unscaled(__global const float4* nm, int m, float2 e, M
   __global const float4* h11 = Ht + (y1 * W + x1) * T;
   const float w00 = (1 - tx) * (1 - ty), w10 = tx * (1 - ty), w01 = (1 - tx) * ty, w11 = tx * ty;
   // nm + S: the members' mean f after their mean G
-  return fmax((1.0f - u) * nm[s] + u * nm[s + 1], (float4)(0.0f)) * nmf_dot(nm + S, h00, h10, h01, h11, w00, w10, w01, w11);
+  return fmax((1.0f - u) * nm[s] + u * nm[s + 1], (float4)(0.0f)) *
+         nmf_dot(nm + S, h00, h10, h01, h11, w00, w10, w01, w11);
 #endif
 }
 

@@ -149,6 +149,32 @@ TEST_CASE("render kernels: integrate.cl's material functions match MaterialEval"
   CHECK(worst < 1e-5);
 }
 
+// A sample narrower than the window: lookups land more than one period (2 (W - 1)) past its edge,
+// where reflect_into still calls fmod (inside one period it skips it); an even T (the 8-wide term sum
+// without a tail; the test above has T = 5).
+TEST_CASE("render kernels: integrate.cl's lookups far past a narrow sample's edge match MaterialEval",
+          "[render][kernel]") {
+  const Model m = test::heterogeneous_model(3, 3, 0.25, 4);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> off(-3.4f, 3.4f);
+  std::uniform_int_distribution<int> pt(0, 8);
+  std::vector<render::PairQuery> q(2000);
+  for (auto& p : q) p = {pt(rng), pt(rng), off(rng), off(rng), off(rng), off(rng)};
+  RenderMaterial rm;
+  rm.model = &m;
+  const render::MaterialEval ev(rm);
+  const auto dev = render::device_pairs(test::context(), rm, q);
+  double worst = 0;
+  int far = 0;
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    const auto ref = ev.pair(q[i].ms, q[i].dsx, q[i].dsy, q[i].mo, q[i].dqx, q[i].dqy);
+    for (int c = 0; c < 3; ++c) worst = std::max(worst, std::fabs(dev[i][c] - ref[c]) / (ref[c] + 1e-3));
+    far += std::fabs(float(q[i].ms % 3) + q[i].dsx) >= 4.0f;  // past one period: the fmod branch
+  }
+  CHECK(far > 50);
+  CHECK(worst < 1e-5);
+}
+
 TEST_CASE("render kernels: integrate.cl matches the double walk for every material kind", "[render][kernel]") {
   Model ours = test::heterogeneous_model(12, 3, 0.25, 5);
   Model edited = ours;
