@@ -196,7 +196,8 @@ static float4 node_source_unscaled(__global const float4* nm, int m, float2 e, M
   __global const float4* h01 = Ht + (y1 * W + x0) * T;
   __global const float4* h11 = Ht + (y1 * W + x1) * T;
   const float w00 = (1 - tx) * (1 - ty), w10 = tx * (1 - ty), w01 = (1 - tx) * ty, w11 = tx * ty;
-  // nm + S: the members' mean f after their mean G
+  // nm + S: the members' mean f after their mean G. (The exit lookup above repeats profile_unscaled's
+  // on purpose: a shared helper for it measured 6-14% slower pass 2 under PoCL 3.1.)
   return fmax((1.0f - u) * nm[s] + u * nm[s + 1], (float4)(0.0f)) *
          nmf_dot(nm + S, h00, h10, h01, h11, w00, w10, w01, w11);
 #endif

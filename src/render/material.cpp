@@ -55,6 +55,21 @@ double MaterialEval::reflect(double q, int n) const {
   return q > n - 1 ? period - q : q;
 }
 
+template <class At>
+double MaterialEval::at_exit(int m, double ex, double ey, At at) const {
+  const double qx = reflect(m % W_ + ex, W_), qy = reflect(double(m / W_) + ey, H_);
+  const int x0 = int(std::floor(qx)), y0 = int(std::floor(qy));
+  const double tx = qx - x0, ty = qy - y0;
+  double sum = 0;
+  for (int b = 0; b < 2; ++b)
+    for (int a2 = 0; a2 < 2; ++a2) {
+      const double w = (a2 ? tx : 1 - tx) * (b ? ty : 1 - ty);
+      if (w == 0) continue;
+      sum += w * at(std::min(y0 + b, H_ - 1) * W_ + std::min(x0 + a2, W_ - 1));
+    }
+  return sum;
+}
+
 double MaterialEval::profile(int c, int m, double dx, double dy) const {
   const Model& md = *model_;
   const double a = md.edits.albedo(c, m), s = md.edits.range(c, m);
@@ -65,17 +80,7 @@ double MaterialEval::profile(int c, int m, double dx, double dy) const {
       md.radial(c, m, std::min(std::sqrt(ex * ex + ey * ey), double(md.knots().radius(md.knot_count() - 1))));
   if (kind_ == MaterialKind::SubEdit || md.terms() == 0) return a / (s * s) * g;
   const Factors& fac = md.factors(c);
-  const double qx = reflect(m % W_ + ex, W_), qy = reflect(double(m / W_) + ey, H_);
-  const int x0 = int(std::floor(qx)), y0 = int(std::floor(qy));
-  const double tx = qx - x0, ty = qy - y0;
-  double fh = 0;
-  for (int b = 0; b < 2; ++b)
-    for (int a2 = 0; a2 < 2; ++a2) {
-      const double w = (a2 ? tx : 1 - tx) * (b ? ty : 1 - ty);
-      if (w == 0) continue;
-      const int j = std::min(y0 + b, H_ - 1) * W_ + std::min(x0 + a2, W_ - 1);
-      fh += w * fac.fh(m, j);  // f_x . h_{x + d}, h bilinear (eq. 3)
-    }
+  const double fh = at_exit(m, ex, ey, [&](int j) { return fac.fh(m, j); });  // f_x . h_{x + d} (eq. 3)
   return a / (s * s) * g * fh;
 }
 
@@ -155,17 +160,11 @@ double MaterialEval::node_source(int c, const double* mean, int m, double dx, do
   }
   // mean G_j(r) times mean f_j . h at the exit, h bilinear (eq. 3 over the node's members).
   const Factors& fac = md.factors(c);
-  const double qx = reflect(m % W_ + ex, W_), qy = reflect(double(m / W_) + ey, H_);
-  const int x0 = int(std::floor(qx)), y0 = int(std::floor(qy));
-  const double tx = qx - x0, ty = qy - y0;
-  double fh = 0;
-  for (int b = 0; b < 2; ++b)
-    for (int a2 = 0; a2 < 2; ++a2) {
-      const double w = (a2 ? tx : 1 - tx) * (b ? ty : 1 - ty);
-      if (w == 0) continue;
-      const int j = std::min(y0 + b, H_ - 1) * W_ + std::min(x0 + a2, W_ - 1);
-      for (int t = 0; t < T; ++t) fh += w * fac.h(t, j) * mean[(S + t) * 3 + c];  // mean f . h_exit
-    }
+  const double fh = at_exit(m, ex, ey, [&](int j) {  // mean f . h_exit
+    double v = 0;
+    for (int t = 0; t < T; ++t) v += fac.h(t, j) * mean[(S + t) * 3 + c];
+    return v;
+  });
   return a / (s * s) * std::max(0.0, (1 - u) * mean[k * 3 + c] + u * mean[(k + 1) * 3 + c]) * fh;
 }
 

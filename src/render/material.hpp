@@ -45,6 +45,10 @@ class MaterialEval {
 
  private:
   double reflect(double q, int n) const;
+  /// sum over the four texels j around the exit m + (ex, ey), reflected into the sample, of the
+  /// bilinear weight times at(j): h bilinear at the exit (eq. 3).
+  template <class At>
+  double at_exit(int m, double ex, double ey, At at) const;
   double node_source(int c, const double* mean, int m, double dx, double dy) const;
   const Model* model_ = nullptr;
   const Sample* sample_ = nullptr;
