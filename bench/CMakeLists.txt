@@ -11,3 +11,7 @@ target_compile_options(dipole_profiles PRIVATE ${LUCENT_WARNINGS})
 add_executable(anisotropy anisotropy.cpp)
 target_link_libraries(anisotropy PRIVATE lucent)
 target_compile_options(anisotropy PRIVATE ${LUCENT_WARNINGS})
+# Where a measured rendering is brighter than a model's, per vertex (docs/rendering.md, Fig. 1).
+add_executable(render_specks render_specks.cpp)
+target_link_libraries(render_specks PRIVATE lucent_internal)
+target_compile_options(render_specks PRIVATE ${LUCENT_WARNINGS})
