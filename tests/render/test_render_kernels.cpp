@@ -66,6 +66,19 @@ std::vector<Light> every_light() {
   return L;
 }
 
+// The largest relative difference, over the queries and channels, between integrate.cl's
+// eval_pairs and MaterialEval::pair for the material rm.
+double worst_pair_error(const RenderMaterial& rm, const std::vector<render::PairQuery>& q) {
+  const render::MaterialEval ev(rm);
+  const auto dev = render::device_pairs(test::context(), rm, q);
+  double worst = 0;
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    const auto ref = ev.pair(q[i].ms, q[i].dsx, q[i].dsy, q[i].mo, q[i].dqx, q[i].dqy);
+    for (int c = 0; c < 3; ++c) worst = std::max(worst, std::fabs(dev[i][c] - ref[c]) / (ref[c] + 1e-3));
+  }
+  return worst;
+}
+
 }  // namespace
 
 TEST_CASE("render kernels: the BVH finds exactly the hits of testing every triangle", "[render][kernel]") {
@@ -128,25 +141,11 @@ TEST_CASE("render kernels: integrate.cl's material functions match MaterialEval"
   for (const Model* m : std::vector<const Model*>{&ours, &edited, &sub}) {
     RenderMaterial rm;
     rm.model = m;
-    const render::MaterialEval ev(rm);
-    const auto dev = render::device_pairs(test::context(), rm, q);
-    double worst = 0;
-    for (std::size_t i = 0; i < q.size(); ++i) {
-      const auto ref = ev.pair(q[i].ms, q[i].dsx, q[i].dsy, q[i].mo, q[i].dqx, q[i].dqy);
-      for (int c = 0; c < 3; ++c) worst = std::max(worst, std::fabs(dev[i][c] - ref[c]) / (ref[c] + 1e-3));
-    }
-    CHECK(worst < 1e-5);
+    CHECK(worst_pair_error(rm, q) < 1e-5);
   }
   RenderMaterial rm;
   rm.sample = &meas;
-  const render::MaterialEval ev(rm);
-  const auto dev = render::device_pairs(test::context(), rm, q);
-  double worst = 0;
-  for (std::size_t i = 0; i < q.size(); ++i) {
-    const auto ref = ev.pair(q[i].ms, q[i].dsx, q[i].dsy, q[i].mo, q[i].dqx, q[i].dqy);
-    for (int c = 0; c < 3; ++c) worst = std::max(worst, std::fabs(dev[i][c] - ref[c]) / (ref[c] + 1e-3));
-  }
-  CHECK(worst < 1e-5);
+  CHECK(worst_pair_error(rm, q) < 1e-5);
 }
 
 // A sample narrower than the window: lookups land more than one period (2 (W - 1)) past its edge,
@@ -162,17 +161,10 @@ TEST_CASE("render kernels: integrate.cl's lookups far past a narrow sample's edg
   for (auto& p : q) p = {pt(rng), pt(rng), off(rng), off(rng), off(rng), off(rng)};
   RenderMaterial rm;
   rm.model = &m;
-  const render::MaterialEval ev(rm);
-  const auto dev = render::device_pairs(test::context(), rm, q);
-  double worst = 0;
   int far = 0;
-  for (std::size_t i = 0; i < q.size(); ++i) {
-    const auto ref = ev.pair(q[i].ms, q[i].dsx, q[i].dsy, q[i].mo, q[i].dqx, q[i].dqy);
-    for (int c = 0; c < 3; ++c) worst = std::max(worst, std::fabs(dev[i][c] - ref[c]) / (ref[c] + 1e-3));
-    far += std::fabs(float(q[i].ms % 3) + q[i].dsx) >= 4.0f;  // past one period: the fmod branch
-  }
+  for (const auto& p : q) far += std::fabs(float(p.ms % 3) + p.dsx) >= 4.0f;  // past one period: the fmod branch
   CHECK(far > 50);
-  CHECK(worst < 1e-5);
+  CHECK(worst_pair_error(rm, q) < 1e-5);
 }
 
 TEST_CASE("render kernels: integrate.cl matches the double walk for every material kind", "[render][kernel]") {
