@@ -120,6 +120,10 @@ struct CameraOptions {
 /// a weak ambient sky.
 std::vector<Light> default_lights();
 
+/// An unshadowed ambient sky from above the camera, of the given intensity (the fill light of
+/// default_lights() and of the CLI's lighting presets).
+Light ambient_sky(double intensity);
+
 // ---- integration -----------------------------------------------------------------------------
 
 enum class Integrator {

@@ -41,13 +41,17 @@ std::vector<Light> default_lights() {
   key.camera_relative = true;
   key.direction = {-0.55, 0.65, 0.55};
   key.intensity = 1.0;
+  return {key, ambient_sky(0.06)};
+}
+
+Light ambient_sky(double intensity) {
   Light sky;
   sky.type = LightType::Ambient;
   sky.camera_relative = true;
   sky.direction = {0, 1, 0};
-  sky.intensity = 0.06;
+  sky.intensity = intensity;
   sky.shadows = false;
-  return {key, sky};
+  return sky;
 }
 
 }  // namespace lucent

@@ -67,12 +67,7 @@ LoadedMaterials load_materials(const RenderScene& s) {
 
 std::vector<Light> lighting_preset(const std::string& name, const MaterialGeometry& g) {
   if (name == "key") return default_lights();
-  Light sky;
-  sky.type = LightType::Ambient;
-  sky.camera_relative = true;
-  sky.direction = {0, 1, 0};
-  sky.intensity = 0.04;
-  sky.shadows = false;
+  const Light sky = ambient_sky(0.04);
   if (name == "stripe") {  // a projector above the camera, stripes a few scattering radii wide
     Light p;
     p.type = LightType::Stripe;
