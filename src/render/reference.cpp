@@ -70,24 +70,31 @@ void plane_offset(Vec3 t, Vec3 b, Vec3 delta, double inv_pitch, double* dx, doub
   *dy = py * (ld / lp * inv_pitch);
 }
 
-Rgbd pair_weight(const Surface& s, const MaterialEval& m, std::uint32_t rep, Vec3 pos, std::uint32_t o) {
+namespace {
+// The offsets of a source at pos (rep's frame) and of the query o (its frame) in their sample planes.
+struct PairOffsets {
+  double sx, sy, ox, oy;
+};
+PairOffsets pair_offsets(const Surface& s, std::uint32_t rep, Vec3 pos, std::uint32_t o) {
   const double inv_pitch = 1 / s.geometry.pitch_mm;
   const Vec3 d = s.pos(o) - pos;  // from the source to the query
-  double sx, sy, ox, oy;
-  plane_offset(s.tangent[rep], s.bitangent[rep], d, inv_pitch, &sx, &sy);
-  plane_offset(s.tangent[o], s.bitangent[o], -d, inv_pitch, &ox, &oy);
-  return m.pair(s.material[rep], sx, sy, s.material[o], ox, oy);
+  PairOffsets p{};
+  plane_offset(s.tangent[rep], s.bitangent[rep], d, inv_pitch, &p.sx, &p.sy);
+  plane_offset(s.tangent[o], s.bitangent[o], -d, inv_pitch, &p.ox, &p.oy);
+  return p;
+}
+}  // namespace
+
+Rgbd pair_weight(const Surface& s, const MaterialEval& m, std::uint32_t rep, Vec3 pos, std::uint32_t o) {
+  const PairOffsets p = pair_offsets(s, rep, pos, o);
+  return m.pair(s.material[rep], p.sx, p.sy, s.material[o], p.ox, p.oy);
 }
 
 Rgbd node_pair_weight(const Surface& s, const MaterialEval& m, const NodeMaterial* nm, int node, std::uint32_t rep,
                       Vec3 pos, std::uint32_t o) {
   if (!nm || !nm->uses(node)) return pair_weight(s, m, rep, pos, o);
-  const double inv_pitch = 1 / s.geometry.pitch_mm;
-  const Vec3 d = s.pos(o) - pos;
-  double sx, sy, ox, oy;
-  plane_offset(s.tangent[rep], s.bitangent[rep], d, inv_pitch, &sx, &sy);
-  plane_offset(s.tangent[o], s.bitangent[o], -d, inv_pitch, &ox, &oy);
-  return m.pair_node(nm->at(node), s.material[rep], sx, sy, s.material[o], ox, oy);
+  const PairOffsets p = pair_offsets(s, rep, pos, o);
+  return m.pair_node(nm->at(node), s.material[rep], p.sx, p.sy, s.material[o], p.ox, p.oy);
 }
 
 Rgbd node_weight(const Surface& s, const MaterialEval& m, const NodeMaterial* nm, int node, std::uint32_t rep, Vec3 pos,
