@@ -38,12 +38,12 @@ struct DeviceTables {
   }
 };
 
-// The node-evaluation defines: quadrature, window edges and the material averages (AVG only where
-// the material has them and the options ask for them).
-std::string quad_define(const IntegratorOptions& o, const render::NodeMaterial& nm) {
-  const bool avg = o.material_average && !nm.empty();
+// The node-evaluation defines: quadrature, window edges and the material averages (AVG where nm,
+// the averages the options asked for, has any for this material).
+std::string quad_define(const IntegratorOptions& o, const render::NodeMaterial* nm) {
+  const bool avg = nm && !nm->empty();
   return std::string(o.node_quadrature ? " -DQUAD=1" : " -DQUAD=0") + (o.window_edges ? " -DEDGES=1" : " -DEDGES=0") +
-         (avg ? " -DAVG=1 -DNODE_VALUES=" + std::to_string(nm.values) : " -DAVG=0 -DNODE_VALUES=0");
+         (avg ? " -DAVG=1 -DNODE_VALUES=" + std::to_string(nm->values) : " -DAVG=0 -DNODE_VALUES=0");
 }
 
 void check_geometry(const render::Surface& s, const RenderMaterial& m) {
@@ -112,16 +112,18 @@ void Renderer::Impl::ensure_octree(int leaf) {
   node_mat.reset();  // built for the old octree
 }
 
-const render::NodeMaterial& Renderer::Impl::ensure_node_material(const RenderMaterial& m, double* built_seconds) {
-  const std::uint64_t key = render::material_fingerprint(m);
+const render::NodeMaterial* Renderer::Impl::node_material(const RenderMaterial& m, const IntegratorOptions& o,
+                                                          double* built_seconds) {
   *built_seconds = 0;
-  if (node_mat && node_mat_key == key) return *node_mat;
+  if (!o.material_average) return nullptr;  // nothing to build or hash
+  const std::uint64_t key = render::material_fingerprint(m);
+  if (node_mat && node_mat_key == key) return &*node_mat;
   const auto t0 = std::chrono::steady_clock::now();
   node_mat = render::build_node_material(surface, *octree, m);
   node_mat_key = key;
   node_mat_buf = rt().upload(node_mat->packed(), CL_MEM_READ_ONLY);
   node_mat_seconds = *built_seconds = seconds_since(t0);
-  return *node_mat;
+  return &*node_mat;
 }
 
 Pass2Result Renderer::integrate(const RenderMaterial& material, const std::vector<Rgbf>& E, const IntegratorOptions& o,
@@ -144,7 +146,7 @@ Pass2Result Renderer::integrate(const RenderMaterial& material, const std::vecto
   const render::MaterialEval eval(material);
   DeviceTables dt(rt, material);
   const bool brute = o.method == Integrator::BruteForce;
-  const render::NodeMaterial& nm = im.ensure_node_material(material, &r.node_material_seconds);
+  const render::NodeMaterial* nm = im.node_material(material, o, &r.node_material_seconds);
   t0 = std::chrono::steady_clock::now();
   const render::Sources src = render::make_sources(s, t, E, o.irradiance_weighted && !brute);
   cl::Buffer vsrc, npos;
@@ -154,8 +156,8 @@ Pass2Result Renderer::integrate(const RenderMaterial& material, const std::vecto
   cl::Kernel k = rt.kernel("integrate.cl", "integrate", dt.host.defines + quad_define(o, nm) + " -DMODE=0");
   const double sup = render::support_mm(s, eval);
   k.args(n, int(t.nodes.size()), im.vpos, im.vt, im.vb, im.vmat, vsrc, im.node_lo, im.node_hi, npos, im.node_info,
-         im.node_mat_buf, float(brute ? 0.0 : o.epsilon), float(sup * sup), float(1 / s.geometry.pitch_mm), dt.knots,
-         dt.iso, dt.F, dt.Ht, dt.edits, dt.window, out, counts, dummy, dummy, dummy, o.query_stride, 0.0f);
+         nm ? im.node_mat_buf : dummy, float(brute ? 0.0 : o.epsilon), float(sup * sup), float(1 / s.geometry.pitch_mm),
+         dt.knots, dt.iso, dt.F, dt.Ht, dt.edits, dt.window, out, counts, dummy, dummy, dummy, o.query_stride, 0.0f);
   rt.fill_zero(out);
   rt.fill_zero(counts);
   const std::size_t queries = (std::size_t(n) + std::size_t(o.query_stride) - 1) / std::size_t(o.query_stride);
@@ -172,7 +174,7 @@ Pass2Result Renderer::integrate(const RenderMaterial& material, const std::vecto
   }
   r.octree_nodes = t.nodes.size();
   r.octree_bytes = t.bytes();
-  r.node_material_bytes = im.node_mat_buf.bytes();
+  r.node_material_bytes = nm ? im.node_mat_buf.bytes() : 0;
   r.device_bytes = im.pass2_static_bytes + dt.host.bytes() + vsrc.bytes() + npos.bytes() + out.bytes() +
                    counts.bytes() + r.node_material_bytes;
   // Exit: L = M / pi, times F_t(theta_o) / Fbar_t (eq. 1's F_o, normalised so M is kept).
@@ -199,9 +201,10 @@ std::vector<std::array<double, 3>> Renderer::integrate_reference(const RenderMat
   const render::MaterialEval eval(material);
   const bool brute = o.method == Integrator::BruteForce;
   const render::Sources src = render::make_sources(im.surface, *im.octree, E, o.irradiance_weighted && !brute);
-  const render::NodeMaterial nm = render::build_node_material(im.surface, *im.octree, material);
+  std::optional<render::NodeMaterial> nm;
+  if (o.material_average) nm = render::build_node_material(im.surface, *im.octree, material);
   return render::reference_walk(im.surface, *im.octree, eval, src, brute ? 0.0 : o.epsilon, o.node_quadrature,
-                                o.window_edges, nullptr, o.material_average && !nm.empty() ? &nm : nullptr);
+                                o.window_edges, nullptr, nm && !nm->empty() ? &*nm : nullptr);
 }
 
 IntegratorOptions relight_options() {
@@ -248,7 +251,7 @@ std::unique_ptr<RelightCache> Renderer::relight_cache(const RenderMaterial& mate
   const render::MaterialEval eval(material);
   DeviceTables dt(rt, material);
   double nm_s = 0;
-  const render::NodeMaterial& nm = im.ensure_node_material(material, &nm_s);
+  const render::NodeMaterial* nm = im.node_material(material, o, &nm_s);
   auto c = std::make_unique<RelightCache::Impl>();
   c->r = &im;
   // Area centroids: node positions, hence the weights, do not depend on the light.
@@ -262,8 +265,9 @@ std::unique_ptr<RelightCache> Renderer::relight_cache(const RenderMaterial& mate
   auto set = [&](cl::Kernel& k, const cl::Buffer& out_count, const cl::Buffer& offs, const cl::Buffer& src_b,
                  const cl::Buffer& w_b) {
     k.args(n, int(t.nodes.size()), im.vpos, im.vt, im.vb, im.vmat, c->vsrc, im.node_lo, im.node_hi, c->npos,
-           im.node_info, im.node_mat_buf, eps, float(sup * sup), float(1 / im.surface.geometry.pitch_mm), dt.knots,
-           dt.iso, dt.F, dt.Ht, dt.edits, dt.window, dummy, out_count, offs, src_b, w_b, 1, float(o.cut_epsilon));
+           im.node_info, nm ? im.node_mat_buf : dummy, eps, float(sup * sup), float(1 / im.surface.geometry.pitch_mm),
+           dt.knots, dt.iso, dt.F, dt.Ht, dt.edits, dt.window, dummy, out_count, offs, src_b, w_b, 1,
+           float(o.cut_epsilon));
   };
   cl::Kernel kc = rt.kernel("integrate.cl", "integrate", dt.host.defines + quad_define(o, nm) + " -DMODE=1");
   set(kc, counts, dummy, dummy, dummy);

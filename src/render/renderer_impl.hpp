@@ -37,9 +37,9 @@ struct Renderer::Impl {
   cl::Runtime& rt() const { return *ctx.runtime(); }
   /// Builds the octree (and its device arrays) for `leaf` when missing or built for another size.
   void ensure_octree(int leaf);
-  /// The node averages of `m` on the current octree (rebuilt when the model's data change);
-  /// *built_seconds gets the build time, 0 when they were cached.
-  const render::NodeMaterial& ensure_node_material(const RenderMaterial& m, double* built_seconds);
+  /// The nodes' material averages for m when o asks for them (built, or kept from the last call
+  /// for the same model data), else null; *built_seconds: the time building took (0 if kept).
+  const render::NodeMaterial* node_material(const RenderMaterial& m, const IntegratorOptions& o, double* built_seconds);
   void ensure_bvh_on_device();
   std::size_t local_size() const;
 };
