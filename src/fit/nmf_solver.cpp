@@ -17,6 +17,12 @@ namespace lucent::fit {
 
 namespace {
 
+/// Half the vector registers of a CPU with this float width: AVX-512 (float16) has 32, narrower
+/// widths (AVX2, SSE) 16. The register blocks of the row passes are sized to it.
+int half_registers(int vector_width) {
+  return vector_width >= 16 ? 16 : 8;
+}
+
 /// Point rows per work-item of the kernel (the row passes only).
 int rows_per_item(const NmfTuning& tune) {
   return tune.row_pass ? std::clamp(tune.rows_per_item, 1, 4) : 1;
@@ -25,8 +31,7 @@ int rows_per_item(const NmfTuning& tune) {
 /// Terms of X per block of the FH pass: all T while the RB rows of X fit in half the registers.
 int fh_block(const NmfLayout& lay, const NmfTuning& tune) {
   const int rb = rows_per_item(tune);
-  const int regs = tune.vector_width >= 16 ? 16 : 8;  // AVX-512: 32 vector registers, else 16
-  const int ta = tune.fh_block > 0 ? tune.fh_block : std::max(1, regs / rb);
+  const int ta = tune.fh_block > 0 ? tune.fh_block : std::max(1, half_registers(tune.vector_width) / rb);
   return std::clamp(std::min(ta, lay.T), 1, 32);
 }
 
@@ -90,8 +95,7 @@ NmfTuning nmf_tuning(const Context& ctx) {
   t.rows_per_item = env_int("LUCENT_NMF_RB", 1, 4, t.rows_per_item);
   if (t.row_pass) {
     // Pass B keeps 2 RB TB sums in registers, beside 2 RB coefficients: half the registers.
-    const int regs = t.vector_width >= 16 ? 16 : 8;
-    t.term_block = std::max(1, regs / (2 * std::clamp(t.rows_per_item, 1, 4)));
+    t.term_block = std::max(1, half_registers(t.vector_width) / (2 * std::clamp(t.rows_per_item, 1, 4)));
   }
   t.term_block = env_int("LUCENT_NMF_TB", 1, 32, t.term_block);
   t.fh_block = env_int("LUCENT_NMF_TA", 0, 32, t.fh_block);
