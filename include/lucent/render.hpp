@@ -144,10 +144,10 @@ struct IntegratorOptions {
   /// plane of its representative or of the query), where R^_d jumps to 0, is descended rather
   /// than used whole: one value would stand for members on both sides of the jump.
   bool window_edges = false;
-  /// A node used whole stands for its members' material by area-weighted mean tables (mean G f
-  /// and mean h over its vertices' material points; docs/rendering.md), built once per octree and
-  /// model; false: by its representative vertex's material point alone. Ours and SubEdit models;
-  /// measured samples always use the representative.
+  /// A node used whole stands for its members' material by area-weighted mean tables (the mean
+  /// radial knots G and mean entry factors f of its vertices' material points; docs/rendering.md),
+  /// built once per octree and model; false: by its representative vertex's material point alone.
+  /// Ours and SubEdit models; measured samples always use the representative.
   bool material_average = true;
   /// Node position for the whole-node evaluation: irradiance-weighted (Jensen & Buhler) or
   /// area-weighted (light-independent, what the relighting cache needs).

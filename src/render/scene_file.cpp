@@ -197,6 +197,9 @@ void parse_integrator(Obj& o, IntegratorOptions& in) {
   in.leaf_size = o.integer("leaf_size", in.leaf_size, 1, 64);
   in.irradiance_weighted = o.boolean("irradiance_weighted", in.irradiance_weighted);
   in.exit_fresnel = o.boolean("exit_fresnel", in.exit_fresnel);
+  in.material_average = o.boolean("material_average", in.material_average);
+  in.node_quadrature = o.boolean("node_quadrature", in.node_quadrature);
+  in.window_edges = o.boolean("window_edges", in.window_edges);
   o.done();
 }
 

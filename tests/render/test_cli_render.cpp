@@ -93,7 +93,7 @@ TEST_CASE("cli render: a scene file sets everything and names its errors", "[ren
        {{{"type", "spot"}, {"position", {0, 2, 3}}, {"cone_deg", 20}}, {{"type", "ambient"}, {"intensity", 0.1}}}},
       {"camera", {{"azimuth_deg", 10}, {"elevation_deg", 30}}},
       {"image", {{"width", 40}, {"height", 30}}},
-      {"integrator", {{"epsilon", 0.2}}}};
+      {"integrator", {{"epsilon", 0.2}, {"material_average", false}, {"window_edges", true}}}};
   std::ofstream(scene) << s.dump(2);
   auto r = run_cli("render --scene " + f.q(scene) + " -o " + f.q(out) + " -q --detail 0.05 --json");
   INFO(r.err);
@@ -102,7 +102,13 @@ TEST_CASE("cli render: a scene file sets everything and names its errors", "[ren
   CHECK(j["mapping"] == "triplanar");
   CHECK(j["extent_mm"].get<double>() == Approx(8));
   CHECK(j["epsilon"].get<double>() == Approx(0.2));
+  CHECK(j["material_average"] == false);  // the scene's node rules reach the integrator
+  CHECK(j["window_edges"] == true);
+  CHECK(j["node_quadrature"] == false);
   CHECK(read_png(out).width == 40);
+  r = run_cli("render --scene " + f.q(scene) + " -o " + f.q(out) + " -q --detail 0.05 --json --quadrature");
+  REQUIRE(r.code == 0);
+  CHECK(nlohmann::json::parse(r.out)["node_quadrature"] == true);  // a flag overrides the scene
 
   struct Bad {
     nlohmann::json patch;
@@ -115,6 +121,7 @@ TEST_CASE("cli render: a scene file sets everything and names its errors", "[ren
       {{{"image", {{"width", "wide"}}}}, "image.width"},
       {{{"mapping", {{"wrap", "tile"}}}}, "mapping.wrap"},
       {{{"integrator", {{"epsilon", -1}}}}, "integrator.epsilon"},
+      {{{"integrator", {{"material_average", "no"}}}}, "integrator.material_average"},
   };
   for (const Bad& b : bad) {
     nlohmann::json t = s;
