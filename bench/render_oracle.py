@@ -169,6 +169,7 @@ def main():
     ap.add_argument("--epsilons", default="0.05,0.1")
     ap.add_argument("--brute-stride", default="64")
     ap.add_argument("--variants", default=",".join(VARIANTS))
+    ap.add_argument("--power", action="store_true", help="the power criterion (default: --area-cut, area / dist^2)")
     a = ap.parse_args()
     src = open(os.path.join(a.kernels, "integrate.cl")).read()
     rows = []
@@ -182,6 +183,8 @@ def main():
             f.write(patched(src, v))
         cmd = [a.lucent, "bench", "render", "--mesh", a.mesh, "--model", a.model, "--sweep-only", "--sweep", a.sweep,
                "--sweep-epsilons", a.epsilons, "--brute-stride", a.brute_stride, "--no-peak", "--json"]
+        if not a.power:
+            cmd.append("--area-cut")
         r = subprocess.run(cmd, env=dict(os.environ, LUCENT_KERNEL_DIR=kd), capture_output=True, text=True)
         if r.returncode != 0:
             sys.exit(f"render_oracle: {v}: lucent failed:\n{r.stderr[-2000:]}")

@@ -5,13 +5,16 @@
 // node the query lies outside of with area / dist^2 < eps is used whole (at its position, with
 // its representative vertex's material point and frame); otherwise it is descended, and a leaf's
 // vertices are evaluated one by one. eps = 0 is the brute-force reference (every pair in support).
+// With POWER (MODE 0), the node's power replaces its area: used whole when max(power, area e / 4)
+// / dist^2 < eps e, e the mesh's mean irradiance (the root's), and a node without light is skipped.
 // Host routine: src/render/integrate.cpp; double CPU reference: src/render/reference.cpp and
 // MaterialEval (src/render/material.cpp).
 //
 // Defines: KIND (0 ours, 1 SubEdit, 2 measured), W, H, R (sample and window), S (radial knots),
 // T (NMF terms; 0 without factors), EDITED (edit maps present), MODE (0: accumulate M, 1: count
 // cut entries, 2: write cut entries for relighting), QUAD (1: a node used whole is evaluated by a
-// 3-point rule over its spread, 0: once at its position), EDGES (1: a node that covers part of the
+// 3-point rule over its spread, 0: once at its position), POWER (1: the power criterion above, MODE
+// 0 only; src/render/reference.cpp power_whole is its reference), EDGES (1: a node that covers part of the
 // window's edge, where R^_d drops to 0, is descended instead of used whole), AVG (1: a node used
 // whole reads its members' area-mean material tables node_mat, NODE_VALUES float4 after a flag
 // float4 per node, src/render/node_material.hpp; 0: its representative's material point). Tables
@@ -26,7 +29,14 @@
 #error "the measured data have no node averages"
 #endif
 
+#ifndef POWER
+#define POWER 0
+#endif
 #define NPIX (W * H)
+// Luminance weights of the power criterion, and the floor of a node's mean irradiance against the
+// mesh's (a dim node is judged as if it had 1/4 of the mean: render::kPowerFloor).
+#define LUMA ((float3)(0.2126f, 0.7152f, 0.0722f))
+#define POWER_FLOOR (1.0f / 4.0f)
 #define KWIN ((2 * R + 1) * (2 * R + 1))
 // The window covers its pixels' area: |d_x|, |d_y| <= R + 1/2 (an edge pixel's value holds to its
 // outer border, and beyond the last knot, R sqrt 2, the profile keeps its last value).
@@ -354,6 +364,10 @@ __kernel void integrate(const int n, const int n_nodes, __global const float4* r
   float3 cut_w = (float3)(0.0f), cut_dw = (float3)(0.0f), cut_u = (float3)(0.0f);
   const float h = 0.5f / inv_pitch;  // half a pixel: the step of the weights' slope
 #endif
+#if POWER && MODE == 0
+  // eps e: the power criterion's bound; e = the root's power over its area (node 0 is the root).
+  const float e_mean = dot(vsrc[n].xyz, LUMA) / node_lo[0].w, eps_power = eps * e_mean;
+#endif
   int nd = 0;
   while (true) {
 #if MODE != 0
@@ -387,7 +401,18 @@ __kernel void integrate(const int n, const int n_nodes, __global const float4* r
 #endif
     }
 #endif
+#if POWER && MODE == 0
+    // Where a node's light is weak its error weighs little in the sum and it is used whole sooner;
+    // a node whose members receive no light adds nothing: skipped (exact).
+    const float power = dot(vsrc[n + nd].xyz, LUMA);
+    if (eps > 0.0f && !(power > 0.0f)) {
+      nd = info.x;
+      continue;
+    }
+    bool whole = gap2 > 0.0f && fmax(power, lo.w * e_mean * POWER_FLOOR) < eps_power * dot(dn, dn);
+#else
     bool whole = gap2 > 0.0f && lo.w < eps * dot(dn, dn);
+#endif
 #if EDGES
     if (whole) {
       const float rho = 0.5f * length(hi.xyz - lo.xyz) * inv_pitch;

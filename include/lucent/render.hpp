@@ -133,8 +133,16 @@ enum class Integrator {
 
 struct IntegratorOptions {
   Integrator method = Integrator::Hierarchical;
-  /// A node is used whole when the query is outside it and area / dist^2 < epsilon.
+  /// A node is used whole when the query is outside it and area / dist^2 < epsilon (with
+  /// power_cut: its power in place of its area, see below).
   double epsilon = 0.05;
+  /// The opening criterion weighs a node by its light: used whole when max(P, A e / 4) / dist^2 <
+  /// epsilon e, P the luminance of the node's area-weighted irradiance, A its area, e the mesh's
+  /// mean irradiance; a node whose vertices receive no light is skipped (exact). Under even light
+  /// it is Jensen & Buhler's area / dist^2 < epsilon; under a key light it spends the evaluations
+  /// where the light is (on the dragon about half the RMS at the same speed: docs/rendering.md).
+  /// false: area / dist^2. The relighting cache, whose light changes, always uses the area.
+  bool power_cut = true;
   int leaf_size = 8;  ///< vertices per octree leaf
   /// A node used whole is evaluated by a 3-point rule along the direction to the query over the
   /// node's spread (its covariance): second-order accurate, 3 evaluations; false: once at its

@@ -43,6 +43,7 @@ struct DeviceTables {
 std::string quad_define(const IntegratorOptions& o, const render::NodeMaterial* nm) {
   const bool avg = nm && !nm->empty();
   return std::string(o.node_quadrature ? " -DQUAD=1" : " -DQUAD=0") + (o.window_edges ? " -DEDGES=1" : " -DEDGES=0") +
+         (o.power_cut ? " -DPOWER=1" : " -DPOWER=0") +
          (avg ? " -DAVG=1 -DNODE_VALUES=" + std::to_string(nm->values) : " -DAVG=0 -DNODE_VALUES=0");
 }
 
@@ -204,13 +205,14 @@ std::vector<std::array<double, 3>> Renderer::integrate_reference(const RenderMat
   std::optional<render::NodeMaterial> nm;
   if (o.material_average) nm = render::build_node_material(im.surface, *im.octree, material);
   return render::reference_walk(im.surface, *im.octree, eval, src, brute ? 0.0 : o.epsilon, o.node_quadrature,
-                                o.window_edges, nullptr, nm && !nm->empty() ? &*nm : nullptr);
+                                o.window_edges, nullptr, nm && !nm->empty() ? &*nm : nullptr, o.power_cut);
 }
 
 IntegratorOptions relight_options() {
   IntegratorOptions o;
   o.cut_epsilon = 0.15;
   o.irradiance_weighted = false;
+  o.power_cut = false;  // the cut must serve every light: by area (the kernel's MODE 1/2 ignore it)
   // Measured on the dragon: 0.970% RMS with the representatives' material points, 0.985% with the
   // node averages (docs/rendering.md): the cache keeps the representatives.
   o.material_average = false;

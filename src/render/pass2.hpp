@@ -51,12 +51,26 @@ Rgbd node_weight(const Surface& s, const MaterialEval& m, const NodeMaterial* nm
 /// Support radius (mm) of a material on this surface.
 double support_mm(const Surface& s, const MaterialEval& m);
 
+/// The power criterion's floor: a node is judged as if its mean irradiance were at least this
+/// share of the mesh's (integrate.cl POWER_FLOOR), so a dim region is still integrated at 1/floor
+/// times epsilon rather than not at all.
+constexpr double kPowerFloor = 1.0 / 4;
+
+/// Luminance of an RGB value (the power criterion's weights).
+inline double luminance(const Rgbd& v) {
+  return 0.2126 * v[0] + 0.7152 * v[1] + 0.0722 * v[2];
+}
+
 /// The octree walk of integrate.cl in double: exitance per vertex (vertex order of the surface);
 /// *evaluations gets the number of R^_d evaluations. epsilon = 0 is every pair in support. Nodes
-/// used whole take their material averages from nm (null: their representatives').
+/// used whole take their material averages from nm (null: their representatives'). power_cut:
+/// a node is used whole when max(power, area e floor) / dist^2 < epsilon e (power: the luminance
+/// of its area-weighted irradiance; e: the mesh's mean irradiance), and one without light is
+/// skipped (IntegratorOptions::power_cut).
 std::vector<Rgbd> reference_walk(const Surface& s, const Octree& t, const MaterialEval& m, const Sources& src,
                                  double epsilon, bool quadrature, bool window_edges = false,
-                                 std::size_t* evaluations = nullptr, const NodeMaterial* nm = nullptr);
+                                 std::size_t* evaluations = nullptr, const NodeMaterial* nm = nullptr,
+                                 bool power_cut = false);
 
 /// Every vertex pair within the support, without the octree (the walk's own reference).
 std::vector<Rgbd> reference_all_pairs(const Surface& s, const MaterialEval& m, const std::vector<Rgbf>& irradiance);

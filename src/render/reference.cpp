@@ -125,9 +125,11 @@ double support_mm(const Surface& s, const MaterialEval& m) {
 
 std::vector<Rgbd> reference_walk(const Surface& s, const Octree& t, const MaterialEval& m, const Sources& src,
                                  double eps, bool quadrature, bool window_edges, std::size_t* evaluations,
-                                 const NodeMaterial* nm) {
+                                 const NodeMaterial* nm, bool power_cut) {
   const std::size_t n = s.size();
   const double sup = support_mm(s, m), sup2 = sup * sup;
+  const bool power = power_cut && eps > 0 && !t.nodes.empty();
+  const double e_mean = power ? luminance(src.node[0]) / t.nodes[0].area : 0.0;  // node 0: the root
   std::vector<Rgbd> out(n, Rgbd{0, 0, 0});
   std::size_t evals = 0;
   for (std::size_t k = 0; k < n; ++k) {
@@ -147,6 +149,14 @@ std::vector<Rgbd> reference_walk(const Surface& s, const Octree& t, const Materi
       }
       const Vec3 dn = po - src.pos[nd];
       bool whole = gap2 > 0 && node.area < eps * dot(dn, dn);
+      if (power) {
+        const double p = luminance(src.node[nd]);
+        if (!(p > 0)) {  // no light on any member: nothing to add
+          nd = node.skip;
+          continue;
+        }
+        whole = gap2 > 0 && std::max(p, node.area * e_mean * kPowerFloor) < eps * e_mean * dot(dn, dn);
+      }
       if (whole && window_edges) {
         const double inv_pitch = 1 / s.geometry.pitch_mm, rho = 0.5 * length(node.box.extent()) * inv_pitch;
         const std::uint32_t rep = t.order[node.rep];

@@ -200,6 +200,7 @@ void parse_integrator(Obj& o, IntegratorOptions& in) {
   in.material_average = o.boolean("material_average", in.material_average);
   in.node_quadrature = o.boolean("node_quadrature", in.node_quadrature);
   in.window_edges = o.boolean("window_edges", in.window_edges);
+  in.power_cut = o.boolean("power_cut", in.power_cut);
   o.done();
 }
 

@@ -105,10 +105,12 @@ TEST_CASE("cli render: a scene file sets everything and names its errors", "[ren
   CHECK(j["material_average"] == false);  // the scene's node rules reach the integrator
   CHECK(j["window_edges"] == true);
   CHECK(j["node_quadrature"] == false);
+  CHECK(j["power_cut"] == true);  // the default
   CHECK(read_png(out).width == 40);
-  r = run_cli("render --scene " + f.q(scene) + " -o " + f.q(out) + " -q --detail 0.05 --json --quadrature");
+  r = run_cli("render --scene " + f.q(scene) + " -o " + f.q(out) + " -q --detail 0.05 --json --quadrature --area-cut");
   REQUIRE(r.code == 0);
   CHECK(nlohmann::json::parse(r.out)["node_quadrature"] == true);  // a flag overrides the scene
+  CHECK(nlohmann::json::parse(r.out)["power_cut"] == false);
 
   struct Bad {
     nlohmann::json patch;

@@ -191,14 +191,16 @@ TEST_CASE("render kernels: integrate.cl matches the double walk for every materi
   cases[0] = {"ours", {}}, cases[1] = {"edited", {}}, cases[2] = {"subedit", {}}, cases[3] = {"measured", {}};
   cases[0].m.model = &ours, cases[1].m.model = &edited, cases[2].m.model = &sub, cases[3].m.sample = &meas;
   for (const Case& k : cases)
-    for (int run = 0; run < 3; ++run) {
+    for (int run = 0; run < 4; ++run) {
       const double eps = run == 0 ? 0.0 : 0.25;
       const bool average = run != 2;         // nodes with their material averages (default) or representatives
       if (!average && k.m.sample) continue;  // measured: always the representative
-      INFO(k.name << " epsilon " << eps << (average ? "" : ", representative material"));
+      const bool power = run != 3;           // the power criterion (default) or area / dist^2
+      INFO(k.name << " epsilon " << eps << (average ? "" : ", representative material") << (power ? "" : ", area cut"));
       IntegratorOptions o;
       o.epsilon = eps;
       o.material_average = average;
+      o.power_cut = power;
       o.method = eps == 0 ? Integrator::BruteForce : Integrator::Hierarchical;
       const Pass2Result dev = r.integrate(k.m, E, o, cam, 1.5);
       const auto ref = r.integrate_reference(k.m, E, o);
@@ -311,6 +313,48 @@ TEST_CASE("render kernels: the octree walk with epsilon 0 equals the all-pairs s
       for (int c = 0; c < 3; ++c) worst = std::max(worst, std::fabs(walk[v][c] - all[v][c]) / (all[v][c] + 1e-30));
     CHECK(worst < 1e-12);
   }
+}
+
+TEST_CASE("render kernels: the power criterion is area / dist^2 under even light and skips unlit nodes",
+          "[render][kernel]") {
+  const Model ours = test::heterogeneous_model(12, 3, 0.25, 3);
+  MappingOptions mo;
+  mo.fit_size_mm = 5;
+  const render::Surface s = render::build_surface(procedural_mesh("torus", 0.05), mo, MaterialGeometry::of(ours));
+  RenderMaterial m;
+  m.model = &ours;
+  const render::MaterialEval ev(m);
+  const render::Octree t = render::build_octree(s, 8);
+  // Even light: every node's power is its area times the mean irradiance, so the two cuts agree.
+  const std::vector<Rgbf> even(s.size(), Rgbf{0.7f, 0.5f, 0.3f});
+  const render::Sources se = render::make_sources(s, t, even, true);
+  std::size_t ea = 0, ep = 0;
+  const auto area = render::reference_walk(s, t, ev, se, 0.1, false, false, &ea, nullptr, false);
+  const auto power = render::reference_walk(s, t, ev, se, 0.1, false, false, &ep, nullptr, true);
+  CHECK(ep == ea);
+  for (std::size_t v = 0; v < s.size(); ++v)
+    for (int c = 0; c < 3; ++c) CHECK(power[v][c] == Approx(area[v][c]).epsilon(1e-12));
+  // Light on one half only: the unlit half's nodes add nothing and are skipped; a lit node is
+  // judged against the mean irradiance (half the lit one), so opened sooner than by its area.
+  std::vector<Rgbf> half(s.size(), Rgbf{0, 0, 0});
+  for (std::size_t v = 0; v < s.size(); ++v)
+    if (s.pos(v).x > 0) half[v] = {0.7f, 0.5f, 0.3f};
+  const render::Sources sh = render::make_sources(s, t, half, true);
+  std::size_t ha = 0, hp = 0, hb = 0;
+  const auto brute = render::reference_walk(s, t, ev, sh, 0.0, false, false, &hb, nullptr, true);
+  const auto ha_m = render::reference_walk(s, t, ev, sh, 0.1, false, false, &ha, nullptr, false);
+  const auto hp_m = render::reference_walk(s, t, ev, sh, 0.1, false, false, &hp, nullptr, true);
+  const auto err = [&](const std::vector<render::Rgbd>& x) {
+    double num = 0, den = 0;
+    for (std::size_t v = 0; v < s.size(); ++v)
+      for (int c = 0; c < 3; ++c)
+        num += (x[v][c] - brute[v][c]) * (x[v][c] - brute[v][c]), den += brute[v][c] * brute[v][c];
+    return std::sqrt(num / den);
+  };
+  INFO("evaluations: area cut " << ha << ", power cut " << hp << ", brute force " << hb);
+  CHECK(hp < ha);  // the unlit half costs no evaluations
+  CHECK(err(hp_m) < err(ha_m));
+  CHECK(err(hp_m) < 0.01);
 }
 
 TEST_CASE("render kernels: the relighting cache reproduces a direct integration", "[render][kernel]") {

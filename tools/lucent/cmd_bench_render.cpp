@@ -33,7 +33,7 @@ struct BenchRenderArgs {
   std::vector<double> sweep_epsilons{IntegratorOptions{}.epsilon};  ///< epsilons at each sweep size
   int frames = 20, brute_stride = 0;
   bool json = false, no_peak = false, quadrature = false, sweep_only = false, no_average = false, subset = false,
-       window_edges = false;
+       window_edges = false, area_cut = false;
   int leaf = 8;
   double relight_epsilon = -1, relight_walk_epsilon = 0;
   bool relight_quadrature = false;
@@ -94,8 +94,38 @@ double rms_on(const std::vector<Rgbf>& a, const std::vector<Rgbf>& ref, const st
   return den > 0 ? std::sqrt(num / den) : 0.0;
 }
 
+// The error where the light is weak: relative RMS over the dimmer half of the compared vertices
+// (by the reference's luminance), and the 95th percentile of the per-vertex relative error of the
+// luminance (vertices with a reference above 1e-6 of the brightest), so that a criterion that
+// spends fewer evaluations where the light is weak shows what it costs there.
+struct DimError {
+  double rms_dim = 0, p95 = 0;
+};
+DimError dim_error(const std::vector<Rgbf>& a, const std::vector<Rgbf>& ref, const std::vector<char>& mask) {
+  auto lum = [](const Rgbf& v) { return 0.2126 * v[0] + 0.7152 * v[1] + 0.0722 * v[2]; };
+  std::vector<std::size_t> idx;
+  double top = 0;
+  for (std::size_t v = 0; v < a.size(); ++v)
+    if (mask[v]) idx.push_back(v), top = std::max(top, lum(ref[v]));
+  std::sort(idx.begin(), idx.end(), [&](std::size_t x, std::size_t y) { return lum(ref[x]) < lum(ref[y]); });
+  std::vector<char> dim(a.size(), 0);
+  for (std::size_t k = 0; k < idx.size() / 2; ++k) dim[idx[k]] = 1;
+  std::vector<double> rel;
+  for (std::size_t v : idx)
+    if (lum(ref[v]) > 1e-6 * top) rel.push_back(std::fabs(lum(a[v]) - lum(ref[v])) / lum(ref[v]));
+  DimError e;
+  e.rms_dim = rms_on(a, ref, dim);
+  if (!rel.empty()) {
+    const std::size_t k = std::min(rel.size() - 1, std::size_t(0.95 * double(rel.size())));
+    std::nth_element(rel.begin(), rel.begin() + std::ptrdiff_t(k), rel.end());
+    e.p95 = rel[k];
+  }
+  return e;
+}
+
 struct Run {
   double seconds = 0, rms = 0;
+  DimError dim;
   std::size_t evaluations = 0;
   double cpu = 0;  ///< CPU seconds
 };
@@ -105,6 +135,7 @@ struct SweepRow {
   std::size_t vertices = 0;
   double evaluations_per_vertex = 0;
   double brute_cpu = 0, hier_cpu = 0;  ///< CPU seconds
+  DimError dim;
 };
 
 // The hierarchy's options of a run.
@@ -115,6 +146,7 @@ IntegratorOptions hier_options(const BenchRenderArgs& a, double eps, int stride)
   h.leaf_size = a.leaf;
   h.material_average = !a.no_average;
   h.window_edges = a.window_edges;
+  h.power_cut = !a.area_cut;
   h.query_stride = a.subset ? stride : 1;
   return h;
 }
@@ -127,8 +159,9 @@ Run hier_run(const BenchRenderArgs& a, Renderer& r, const RenderMaterial& m, con
   const double c0 = cpu_now();
   const Pass2Result ph = r.integrate(m, E, h, cam, kDefaultIor);
   const double k = h.query_stride;
-  return {ph.seconds * k, rms_on(ph.exitance, brute, mask), std::size_t(double(ph.evaluations) * k),
-          (cpu_now() - c0) * k};
+  const double cpu = (cpu_now() - c0) * k;
+  return {ph.seconds * k, rms_on(ph.exitance, brute, mask), dim_error(ph.exitance, brute, mask),
+          std::size_t(double(ph.evaluations) * k), cpu};
 }
 
 // Brute force (on every stride-th query) and the hierarchy at epsilon on one renderer.
@@ -143,7 +176,7 @@ std::pair<Run, Run> compare(const BenchRenderArgs& a, Renderer& r, const RenderM
   const double cb = cpu_now() - c0;
   std::vector<char> mask(E.size());
   for (std::size_t v = 0; v < E.size(); ++v) mask[v] = pb.exitance[v][0] + pb.exitance[v][1] + pb.exitance[v][2] > 0;
-  Run rb{pb.seconds * stride, 0, pb.evaluations * std::size_t(stride), cb * stride};
+  Run rb{pb.seconds * stride, 0, {}, pb.evaluations * std::size_t(stride), cb * stride};
   Run rh = hier_run(a, r, m, E, cam, eps, stride, pb.exitance, mask);
   if (brute_out) *brute_out = pb.exitance;
   if (mask_out) *mask_out = mask;
@@ -239,7 +272,7 @@ void bench_sweep(const Setup& st, double extent_mm, Result& res) {
       const Run rh = eps == eps0 ? rh0 : hier_run(st.a, r2, st.mat, E2, c2, eps, res.stride, brute, mask);
       res.sweep.push_back({eps, m2.fit_size_mm, double(rb.evaluations) / n, rb.seconds, rh.seconds,
                            rb.seconds / rh.seconds, rh.rms, rb.cpu / rh.cpu, r2.report().vertices,
-                           double(rh.evaluations) / n, rb.cpu, rh.cpu});
+                           double(rh.evaluations) / n, rb.cpu, rh.cpu, rh.dim});
     }
   }
 }
@@ -304,6 +337,7 @@ nlohmann::json to_json(const BenchRenderArgs& a, const Context& ctx, const Mater
       {"default_epsilon", IntegratorOptions{}.epsilon},
       {"node_quadrature", a.quadrature},
       {"material_average", !a.no_average},
+      {"power_cut", !a.area_cut},
       {"node_material_bytes", r.warm.node_material_bytes},
       {"node_material_seconds", r.warm.node_material_seconds},
       {"hierarchy_on_brute_force_subset", a.subset},
@@ -330,6 +364,8 @@ nlohmann::json to_json(const BenchRenderArgs& a, const Context& ctx, const Mater
     j["epsilon_curve"].push_back({{"epsilon", a.epsilons[k]},
                                   {"seconds", r.curve[k].seconds},
                                   {"rms", r.curve[k].rms},
+                                  {"rms_dim_half", r.curve[k].dim.rms_dim},
+                                  {"relative_error_p95", r.curve[k].dim.p95},
                                   {"evaluations", r.curve[k].evaluations},
                                   {"cpu_seconds", r.curve[k].cpu},
                                   {"speedup", r.base.first.seconds / r.curve[k].seconds},
@@ -346,6 +382,8 @@ nlohmann::json to_json(const BenchRenderArgs& a, const Context& ctx, const Mater
                                   {"speedup", s.speedup},
                                   {"cpu_speedup", s.cpu_speedup},
                                   {"rms", s.rms},
+                                  {"rms_dim_half", s.dim.rms_dim},
+                                  {"relative_error_p95", s.dim.p95},
                                   {"hierarchy_evaluations_per_vertex", s.evaluations_per_vertex}});
   return j;
 }
@@ -373,15 +411,15 @@ void print_table(const BenchRenderArgs& a, const Context& ctx, const Result& r) 
       "s, not included)\n",
       r.relight_eps, r.relight_build_s, r.relight_entries, double(r.relight_bytes) / 1048576.0, r.median_frame, fps,
       double(r.relight_entries) * 12 * fps * 1e-9, r.frame_cpu, r.relight_rms, r.pass1_frame);
-  fmt::print("{:>8} {:>8} {:>9} {:>11} {:>12} {:>10} {:>10} {:>10} {:>10} {:>8} {:>11} {:>9}\n", "size mm", "epsilon",
-             "vertices", "in support", "evals/vertex", "brute s", "hier s", "brute CPU", "hier CPU", "speedup",
-             "CPU speedup", "RMS");
+  fmt::print("{:>8} {:>8} {:>9} {:>11} {:>12} {:>10} {:>10} {:>10} {:>10} {:>8} {:>11} {:>9} {:>9} {:>9}\n", "size mm",
+             "epsilon", "vertices", "in support", "evals/vertex", "brute s", "hier s", "brute CPU", "hier CPU",
+             "speedup", "CPU speedup", "RMS", "dim RMS", "p95");
   for (const SweepRow& s : r.sweep)
     fmt::print(
         "{:>8.1f} {:>8g} {:>9} {:>11.0f} {:>12.0f} {:>10.2f} {:>10.3f} {:>10.2f} {:>10.3f} {:>8.1f} {:>11.1f} "
-        "{:>9.5f}\n",
+        "{:>9.5f} {:>9.5f} {:>9.5f}\n",
         s.size_mm, s.epsilon, s.vertices, s.support_vertices, s.evaluations_per_vertex, s.brute_s, s.hier_s,
-        s.brute_cpu, s.hier_cpu, s.speedup, s.cpu_speedup, s.rms);
+        s.brute_cpu, s.hier_cpu, s.speedup, s.cpu_speedup, s.rms, s.dim.rms_dim, s.dim.p95);
   fmt::print("node material averages {:.1f} MiB, built in {:.3f} s; load average {:.2f}\n",
              double(r.warm.node_material_bytes) / 1048576.0, r.warm.node_material_seconds, load_average());
   fmt::print("peak memory {:.0f} MiB\n", double(peak_rss_bytes()) / 1048576.0);
@@ -449,6 +487,7 @@ void add_bench_render(CLI::App& bench) {
       ->delimiter(',');
   cmd->add_flag("--sweep-only", a->sweep_only, "Only the support sweep (no epsilon curve, no relighting)");
   cmd->add_flag("--window-edges", a->window_edges, "Descend nodes that cover the window's edge");
+  cmd->add_flag("--area-cut", a->area_cut, "Open nodes by area / dist^2 alone (Jensen & Buhler), not by their light");
   cmd->add_flag("--no-average", a->no_average,
                 "Nodes used whole keep their representative's material point (the relighting cache always does)");
   cmd->add_flag("--subset", a->subset,

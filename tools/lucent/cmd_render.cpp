@@ -30,7 +30,7 @@ struct RenderArgs {
   double exposure = 0, epsilon = -1, size_mm = 0, mm_per_unit = 0, ior = 0, azimuth = 1e9, elevation = 1e9;
   double detail = 1;
   bool brute = false, json = false, quiet = false;
-  bool no_average = false, quadrature = false, window_edges = false;  // the hierarchy's node rules
+  bool no_average = false, quadrature = false, window_edges = false, area_cut = false;  // the hierarchy's node rules
 };
 
 // Command-line values replace the scene file's.
@@ -49,6 +49,7 @@ RenderScene scene_of(const RenderArgs& a) {
   if (a.no_average) s.integrator.material_average = false;
   if (a.quadrature) s.integrator.node_quadrature = true;
   if (a.window_edges) s.integrator.window_edges = true;
+  if (a.area_cut) s.integrator.power_cut = false;
   if (a.size_mm > 0) s.mapping.fit_size_mm = a.size_mm;
   if (a.mm_per_unit > 0) s.mapping.mm_per_unit = a.mm_per_unit;
   if (!a.mapping.empty()) s.mapping.mode = mapping_mode_from_string(a.mapping);
@@ -165,6 +166,7 @@ void add_render_command(CLI::App& app) {
                 "Nodes used whole keep their representative's material point (no node material averages)");
   cmd->add_flag("--quadrature", a->quadrature, "Whole nodes by the 3-point rule over their spread");
   cmd->add_flag("--window-edges", a->window_edges, "Descend nodes that cover the window's edge");
+  cmd->add_flag("--area-cut", a->area_cut, "Open nodes by area / dist^2 alone (Jensen & Buhler), not by their light");
   cmd->add_option("--size-mm", a->size_mm, "Largest extent of the object in mm (default: 10 window radii)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--mm-per-unit", a->mm_per_unit, "Scene scale instead of --size-mm")->check(CLI::PositiveNumber);

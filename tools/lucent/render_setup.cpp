@@ -114,6 +114,7 @@ void print_render_report(bool json, const RenderScene& sc, const Renderer& r, co
                         {"material_average", sc.integrator.material_average},
                         {"node_quadrature", sc.integrator.node_quadrature},
                         {"window_edges", sc.integrator.window_edges},
+                        {"power_cut", sc.integrator.power_cut},
                         {"pass1_seconds", p1.seconds},
                         {"shadow_rays", p1.shadow_rays},
                         {"exposure", exposure},
