@@ -281,17 +281,21 @@ TEST_CASE("render kernels: material averages bring whole nodes closer to brute f
   IntegratorOptions brute;
   brute.method = Integrator::BruteForce;
   const auto ref = r.integrate(m, E, brute, cam, 1.5).exitance;
-  for (bool quadrature : {false, true}) {
-    IntegratorOptions o;
-    o.epsilon = 0.2;
-    o.node_quadrature = quadrature;
-    o.material_average = false;
-    const double rep = relative_rms(r.integrate(m, E, o, cam, 1.5).exitance, ref);
-    o.material_average = true;
-    const double avg = relative_rms(r.integrate(m, E, o, cam, 1.5).exitance, ref);
-    INFO("quadrature " << quadrature << ": representative " << rep << ", averages " << avg);
-    CHECK(avg < 0.85 * rep);  // measured: 0.77 (2.94% -> 2.26% without, 2.52% -> 1.83% with quadrature)
-  }
+  for (bool power : {false, true})
+    for (bool quadrature : {false, true}) {
+      IntegratorOptions o;
+      o.epsilon = 0.2;
+      o.power_cut = power;
+      o.node_quadrature = quadrature;
+      o.material_average = false;
+      const double rep = relative_rms(r.integrate(m, E, o, cam, 1.5).exitance, ref);
+      o.material_average = true;
+      const double avg = relative_rms(r.integrate(m, E, o, cam, 1.5).exitance, ref);
+      INFO("power " << power << ", quadrature " << quadrature << ": representative " << rep << ", averages " << avg);
+      // measured, area test: 0.77 (2.94% -> 2.26%; 2.52% -> 1.83% with quadrature); power criterion
+      // (fewer whole nodes where the light is): 0.86 (1.37% -> 1.18%; 1.11% -> 0.93%)
+      CHECK(avg < (power ? 0.93 : 0.85) * rep);
+    }
 }
 
 TEST_CASE("render kernels: the octree walk with epsilon 0 equals the all-pairs sum", "[render][kernel]") {
