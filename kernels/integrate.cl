@@ -14,7 +14,7 @@
 // T (NMF terms; 0 without factors), EDITED (edit maps present), MODE (0: accumulate M, 1: count
 // cut entries, 2: write cut entries for relighting), QUAD (1: a node used whole is evaluated by a
 // 3-point rule over its spread, 0: once at its position), POWER (1: the power criterion above, MODE
-// 0 only; src/render/reference.cpp power_whole is its reference), EDGES (1: a node that covers part of the
+// 0 only; reference_walk's power_cut is its reference), EDGES (1: a node that covers part of the
 // window's edge, where R^_d drops to 0, is descended instead of used whole), AVG (1: a node used
 // whole reads its members' area-mean material tables node_mat, NODE_VALUES float4 after a flag
 // float4 per node, src/render/node_material.hpp; 0: its representative's material point). Tables

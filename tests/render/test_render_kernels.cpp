@@ -298,13 +298,17 @@ TEST_CASE("render kernels: material averages bring whole nodes closer to brute f
     }
 }
 
-TEST_CASE("render kernels: the octree walk with epsilon 0 equals the all-pairs sum", "[render][kernel]") {
-  const Model ours = test::heterogeneous_model(12, 3, 0.25, 3);
+// A coarse 5 mm torus mapped for model `ours`: the double walks' test surface.
+static render::Surface small_torus(const Model& ours) {
   MappingOptions mo;
   mo.fit_size_mm = 5;
-  const render::Surface s = render::build_surface(procedural_mesh("torus", 0.05), mo, MaterialGeometry::of(ours));
-  RenderMaterial m;
-  m.model = &ours;
+  return render::build_surface(procedural_mesh("torus", 0.05), mo, MaterialGeometry::of(ours));
+}
+
+TEST_CASE("render kernels: the octree walk with epsilon 0 equals the all-pairs sum", "[render][kernel]") {
+  const Model ours = test::heterogeneous_model(12, 3, 0.25, 3);
+  const render::Surface s = small_torus(ours);
+  const RenderMaterial m{nullptr, &ours, "ours"};
   const render::MaterialEval ev(m);
   std::vector<Rgbf> E(s.size());
   for (std::size_t v = 0; v < s.size(); ++v) E[v] = {float(1 + s.pos(v).x), 1.0f, float(0.5 + 0.1 * double(v % 7))};
@@ -322,11 +326,8 @@ TEST_CASE("render kernels: the octree walk with epsilon 0 equals the all-pairs s
 TEST_CASE("render kernels: the power criterion is area / dist^2 under even light and skips unlit nodes",
           "[render][kernel]") {
   const Model ours = test::heterogeneous_model(12, 3, 0.25, 3);
-  MappingOptions mo;
-  mo.fit_size_mm = 5;
-  const render::Surface s = render::build_surface(procedural_mesh("torus", 0.05), mo, MaterialGeometry::of(ours));
-  RenderMaterial m;
-  m.model = &ours;
+  const render::Surface s = small_torus(ours);
+  const RenderMaterial m{nullptr, &ours, "ours"};
   const render::MaterialEval ev(m);
   const render::Octree t = render::build_octree(s, 8);
   // Even light: every node's power is its area times the mean irradiance, so the two cuts agree.

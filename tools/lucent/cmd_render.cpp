@@ -159,7 +159,8 @@ void add_render_command(CLI::App& app) {
   cmd->add_option("--height", a->height, "Image height (default 600)")->check(CLI::Range(8, 16384));
   cmd->add_option("--ssaa", a->ssaa, "Samples per pixel per axis (default 2)")->check(CLI::Range(1, 8));
   cmd->add_option("--exposure", a->exposure, "Linear exposure (default: automatic)")->check(CLI::PositiveNumber);
-  cmd->add_option("--epsilon", a->epsilon, "Octree criterion area / dist^2 (default 0.05)")
+  cmd->add_option("--epsilon", a->epsilon,
+                  "Octree criterion: power (or, with --area-cut, area) / dist^2 (default 0.05)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--brute-force", a->brute, "Every vertex pair inside the support (the reference)");
   cmd->add_flag("--no-average", a->no_average,
