@@ -33,7 +33,7 @@
 #define POWER 0
 #endif
 #define NPIX (W * H)
-// Luminance weights of the power criterion, and the floor of a node's mean irradiance against the
+// Luminance weights (the power criterion, the relighting slopes), and the floor of a node's mean irradiance against the
 // mesh's (a dim node is judged as if it had 1/4 of the mean: render::kPowerFloor).
 #define LUMA ((float3)(0.2126f, 0.7152f, 0.0722f))
 #define POWER_FLOOR (1.0f / 4.0f)
@@ -330,8 +330,8 @@ static float3 rd_slope(int ms, float3 ts, float3 bs, float3 p, float3 u, float h
          (2.0f * h);
 }
 static float log_slope(float3 w, float3 dw) {  // d ln(luminance) / ds
-  const float l = dot(w, (float3)(0.2126f, 0.7152f, 0.0722f));
-  return l > 0.0f ? dot(dw, (float3)(0.2126f, 0.7152f, 0.0722f)) / l : 0.0f;
+  const float l = dot(w, LUMA);
+  return l > 0.0f ? dot(dw, LUMA) / l : 0.0f;
 }
 #endif
 

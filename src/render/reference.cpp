@@ -34,7 +34,7 @@ Sources make_sources(const Surface& s, const Octree& t, const std::vector<Rgbf>&
     src.vertex[k] = ae;
     for (int c = 0; c < 3; ++c) prefix[k + 1][c] = prefix[k][c] + ae[c];
     by_area[k + 1] = add(by_area[k], a, s.pos(v));
-    by_light[k + 1] = add(by_light[k], 0.2126 * ae[0] + 0.7152 * ae[1] + 0.0722 * ae[2], s.pos(v));
+    by_light[k + 1] = add(by_light[k], luminance(ae), s.pos(v));
   }
   src.node.resize(t.nodes.size());
   src.pos.resize(t.nodes.size());
@@ -147,16 +147,14 @@ std::vector<Rgbd> reference_walk(const Surface& s, const Octree& t, const Materi
         nd = node.skip;
         continue;
       }
-      const Vec3 dn = po - src.pos[nd];
-      bool whole = gap2 > 0 && node.area < eps * dot(dn, dn);
-      if (power) {
-        const double p = luminance(src.node[nd]);
-        if (!(p > 0)) {  // no light on any member: nothing to add
-          nd = node.skip;
-          continue;
-        }
-        whole = gap2 > 0 && std::max(p, node.area * e_mean * kPowerFloor) < eps * e_mean * dot(dn, dn);
+      const double p = power ? luminance(src.node[nd]) : 0.0;
+      if (power && !(p > 0)) {  // no light on any member: nothing to add
+        nd = node.skip;
+        continue;
       }
+      const Vec3 dn = po - src.pos[nd];
+      bool whole = gap2 > 0 && (power ? std::max(p, node.area * e_mean * kPowerFloor) < eps * e_mean * dot(dn, dn)
+                                      : node.area < eps * dot(dn, dn));
       if (whole && window_edges) {
         const double inv_pitch = 1 / s.geometry.pitch_mm, rho = 0.5 * length(node.box.extent()) * inv_pitch;
         const std::uint32_t rep = t.order[node.rep];
