@@ -24,7 +24,7 @@ namespace {
 struct BenchNmfArgs {
   std::string sample, noise_sample, loss = "gkl";
   std::vector<int> terms{1, 2, 4, 8, 10, 16, 20, 32};
-  int iterations = 300, timing_iterations = 5, converge_iterations = 100;
+  int iterations = 300, timing_iterations = 10, converge_iterations = 100;
   bool json = false, no_subedit = false, no_fit = false, quiet = false, quick = false;
 };
 
@@ -72,13 +72,21 @@ void run_bench_nmf(const BenchNmfArgs& a) {
                            " points, R = " + std::to_string(s.radius()) + ": the noise floor needs the same geometry");
   }
   const Context ctx = Context::from_env(true);  // profiling: device time per launch
-  PeakResult peak = a.quick ? measure_peak(ctx, 2, true) : measure_peak(ctx);
   // The roofline's bandwidth: the faster of the 256 MiB probe and a copy of the NMF's own working
   // set (one channel's entry array), which may stay in the last-level cache between updates.
+  // Both probes run before and after the timings and the roofline takes the larger of each: one
+  // probe that a busy moment slowed would lower the roofline and inflate every fraction of it.
   const std::size_t working_set = s.valid_entries() * sizeof(float);
-  const double copy_ws = measure_copy_gbps(ctx, working_set, a.quick ? 2 : 5);
-  const double copy_256 = peak.copy_gbps;
-  peak.copy_gbps = std::max(copy_256, copy_ws);
+  struct Probe {
+    PeakResult peak;
+    double copy_ws = 0;
+  };
+  const auto probe = [&] {
+    Probe p{a.quick ? measure_peak(ctx, 2, true) : measure_peak(ctx), 0.0};
+    p.copy_ws = measure_copy_gbps(ctx, working_set, a.quick ? 2 : 5);
+    return p;
+  };
+  std::vector<Probe> probes{probe()};
   ModelErrors noise;
   if (!a.noise_sample.empty()) noise = evaluate(s, noise_sample);
 
@@ -106,6 +114,16 @@ void run_bench_nmf(const BenchNmfArgs& a) {
     rows.push_back(std::move(r));
   }
 
+  probes.push_back(probe());
+  PeakResult peak = probes[0].peak;
+  double copy_256 = 0, copy_ws = 0;
+  for (const Probe& p : probes) {
+    peak.fma_gflops = std::max(peak.fma_gflops, p.peak.fma_gflops);
+    copy_256 = std::max(copy_256, p.peak.copy_gbps);
+    copy_ws = std::max(copy_ws, p.copy_ws);
+  }
+  peak.copy_gbps = std::max(copy_256, copy_ws);
+
   const std::size_t orig = original_bytes(s);
   if (a.json) {
     nlohmann::json j = {{"benchmark", "nmf"},
@@ -115,6 +133,14 @@ void run_bench_nmf(const BenchNmfArgs& a) {
                         {"copy_gbps_256mib", copy_256},
                         {"copy_gbps_working_set", copy_ws},
                         {"working_set_bytes", working_set},
+                        {"probes", [&] {
+                           nlohmann::json v = nlohmann::json::array();
+                           for (const Probe& p : probes)
+                             v.push_back({{"peak_gflops", p.peak.fma_gflops},
+                                          {"copy_gbps_256mib", p.peak.copy_gbps},
+                                          {"copy_gbps_working_set", p.copy_ws}});
+                           return v;
+                         }()},
                         {"roofline", "max(flops / peak_gflops, bytes / copy_gbps) per iteration"},
                         {"sample", a.sample},
                         {"width", s.width()},
