@@ -125,7 +125,7 @@ ALWAYS_INLINE void sum_block(const int tb, const int nt, __global const float* r
 ALWAYS_INLINE void update_x(__global float* x, const floatv num, const floatv den, const float omega) {
   const floatv xv = LOADV(x);
   const floatv r = num / den;
-  floatv nx = xv * (omega == 1.0f ? r : pow(r, (floatv)(omega)));
+  floatv nx = xv * step_pow(r, omega);
   nx = select(xv, nx, den > 0.0f);
   nx = select(nx, (floatv)(0.0f), nx < FLOOR);
   STOREV(nx, x);

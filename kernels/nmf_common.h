@@ -53,6 +53,13 @@ typedef CAT(int, VW) intv;
 #define NMF_EPS 1e-16f   // §III-C: eps = 1e-16 in max(P - c_sparse, eps) and in the division by FH
 #define NMF_TINY 1e-30f  // keeps log() finite where q = 0
 
+// The step r^omega of the over-relaxed multiplicative updates, r >= 0 (r = 0 gives 0): through
+// exp2 / log2, because PoCL's pow() works in extended precision and took ~10% of a T = 8..16
+// iteration on the CPU device (docs/fitting.md, round 4). Float precision is all a step needs.
+static inline floatv step_pow(const floatv r, const float omega) {
+  return omega == 1.0f ? r : exp2((floatv)(omega) * log2(r));
+}
+
 // Geometry of src/fit/nmf_layout.hpp: sample W x Hh, radius R, entry rows of Wv points in blocks
 // of EB, factor grid Wp columns with `left` / `top` zero borders (GPLANE floats per grid plane).
 #define GEOMETRY_ARGS \

@@ -89,7 +89,7 @@ __kernel void nmf_refine(__global const float* restrict B, __global const float*
       UNROLL_T for (int t = 0; t < TERMS; ++t) {
         const floatv xv = LOADV(X + t * GPLANE + own);
         const floatv r = num[t] / den[t];
-        floatv nx = select(xv, xv * (omega == 1.0f ? r : pow(r, (floatv)(omega))), den[t] > 0.0f);
+        floatv nx = select(xv, xv * step_pow(r, omega), den[t] > 0.0f);
         nx = select(nx, (floatv)(0.0f), nx < FLOOR);
         STOREV(nx, X_out + t * GPLANE + own);
       }
@@ -101,7 +101,7 @@ __kernel void nmf_refine(__global const float* restrict B, __global const float*
       for (int s = 0; s < S; ++s) {
         const floatv v0 = LOADV(knots + s * GPLANE + own);
         const floatv r = knum[s] / kden[s];
-        v[s] = select(v0, v0 * (omega == 1.0f ? r : pow(r, (floatv)(omega))), kden[s] > 0.0f);
+        v[s] = select(v0, v0 * step_pow(r, omega), kden[s] > 0.0f);
         vmax = fmax(vmax, v[s]);
       }
       for (int s = 0; s < S; ++s)

@@ -41,11 +41,12 @@ double kl_term(double w, double q, double fh) {
   return w * (fh - q + q * std::log(std::max(ratio, kTiny)));
 }
 
-// x <- x * num / den where den > 0 (a term without weight keeps its value).
-std::vector<double> apply(const std::vector<float>& X, const std::vector<double>& num, const std::vector<double>& den) {
+// x <- x (num / den)^omega where den > 0 (a term without weight keeps its value).
+std::vector<double> apply(const std::vector<float>& X, const std::vector<double>& num, const std::vector<double>& den,
+                          double omega) {
   std::vector<double> out(X.begin(), X.end());
   for (std::size_t n = 0; n < out.size(); ++n)
-    if (den[n] > 0) out[n] = X[n] * num[n] / den[n];
+    if (den[n] > 0) out[n] = X[n] * (omega == 1.0 ? num[n] / den[n] : std::pow(num[n] / den[n], omega));
   return out;
 }
 }  // namespace
@@ -63,7 +64,7 @@ double reference_objective(const NmfLayout& lay, const NmfData& data, const std:
 }
 
 std::vector<double> reference_update_h(const NmfLayout& lay, const NmfData& data, const std::vector<float>& F,
-                                       const std::vector<float>& H) {
+                                       const std::vector<float>& H, double omega) {
   std::vector<double> num(H.size(), 0.0), den(H.size(), 0.0);
   for_each_entry(lay, data, [&](int x, int y, int, int xo, int yo, std::size_t, double q, double w) {
     const double r = w * q / (fh_at(lay, F, H, x, y, xo, yo) + kEps);
@@ -73,11 +74,11 @@ std::vector<double> reference_update_h(const NmfLayout& lay, const NmfData& data
       den[j] += w * F[lay.factor(t, x, y)];
     }
   });
-  return apply(H, num, den);
+  return apply(H, num, den, omega);
 }
 
 std::vector<double> reference_update_f(const NmfLayout& lay, const NmfData& data, const std::vector<float>& F,
-                                       const std::vector<float>& H, double* objective) {
+                                       const std::vector<float>& H, double* objective, double omega) {
   std::vector<double> num(F.size(), 0.0), den(F.size(), 0.0);
   double d = 0;
   for_each_entry(lay, data, [&](int x, int y, int, int xo, int yo, std::size_t, double q, double w) {
@@ -91,7 +92,7 @@ std::vector<double> reference_update_f(const NmfLayout& lay, const NmfData& data
     }
   });
   if (objective) *objective = d;
-  return apply(F, num, den);
+  return apply(F, num, den, omega);
 }
 
 }  // namespace lucent::fit

@@ -166,12 +166,13 @@ class NmfSolver {
 /// The objective D of nmf_objective; `fh` (optional) gets FH on Omega.
 double reference_objective(const NmfLayout& lay, const NmfData& d, const std::vector<float>& F,
                            const std::vector<float>& H, std::vector<double>* fh = nullptr);
-/// nmf_update_h, written as the definition (sum over the entries (i, k) whose exit is j): the new H.
+/// nmf_update_h, written as the definition (sum over the entries (i, k) whose exit is j): the new H,
+/// H (num / den)^omega.
 std::vector<double> reference_update_h(const NmfLayout& lay, const NmfData& d, const std::vector<float>& F,
-                                       const std::vector<float>& H);
-/// nmf_update_f: the new F; `objective` gets D(F, H) of the inputs.
+                                       const std::vector<float>& H, double omega = 1.0);
+/// nmf_update_f: the new F, F (num / den)^omega; `objective` gets D(F, H) of the inputs.
 std::vector<double> reference_update_f(const NmfLayout& lay, const NmfData& d, const std::vector<float>& F,
-                                       const std::vector<float>& H, double* objective);
+                                       const std::vector<float>& H, double* objective, double omega = 1.0);
 
 /// Deterministic initial factors: F ~ U(0.9, 1.1), H ~ U(0.9, 1.1) / T on the sample's points (so
 /// FH ~ 1: the isotropic term alone, the size of the residual Q), 0 on the padding. Depends only on (seed, channel, t,

@@ -124,6 +124,18 @@ TEST_CASE("fit: nmf kernels agree with the double references", "[fit][nmf][kerne
         CHECK(Hd[lay.factor(0, -1, 0)] == 0.0f);
         CHECK(Fd[lay.factor(T - 1, lay.W, lay.H - 1)] == 0.0f);
         CHECK(Fd[lay.factor(0, lay.W + 1, lay.H)] == 0.0f);
+
+        // An over-relaxed iteration from the device's state: X (num / den)^omega, the step through
+        // exp2 / log2 (step_pow) against std::pow in double; the ratio's 1e-4 grows by omega.
+        const double omega = 1.8;
+        solver.set_overrelaxation(omega);
+        const std::vector<double> H2 = fit::reference_update_h(lay, data, Fd, Hd, omega);
+        const std::vector<double> F2 = fit::reference_update_f(lay, data, Fd, to_float(H2), nullptr, omega);
+        solver.iterate(false);
+        std::vector<float> Fo, Ho;
+        solver.get_factors(Fo, Ho);
+        CHECK(max_rel_diff(lay, Ho, H2) < 2e-4);
+        CHECK(max_rel_diff(lay, Fo, F2) < 2e-4);
       }
 }
 
