@@ -39,8 +39,11 @@ struct FitOptions {
   int max_iterations = 300;  ///< iteration cap per channel
   /// Stop when the relative objective decrease per iteration falls below this.
   double tolerance = 1e-4;
-  /// Evaluate the objective (for the stopping test and progress) every this many iterations.
-  int objective_every = 5;
+  /// Evaluate the objective (stopping test, undo of a rising over-relaxed run, extrapolation,
+  /// progress) every this many iterations. 10 converged in fewer iterations than 5 on every
+  /// sample measured (the extrapolation then steps along 10 iterations' direction) and costs
+  /// half the evaluations (docs/fitting.md, "Stopping").
+  int objective_every = 10;
   /// Exponent omega of the multiplicative step X <- X (num / den)^omega. 1 is the plain rule,
   /// monotone by construction; 1.8 (default) needs about half the iterations for the same
   /// objective on our data. The fit checks D at every evaluation and, should it have risen,

@@ -201,7 +201,7 @@ TEST_CASE("fit: the over-relaxed fit reports a non-increasing objective per chan
   for (double omega : {1.0, 1.8, 2.0}) {
     FitOptions o;
     o.terms = 4;
-    o.max_iterations = 60;
+    o.max_iterations = 120;  // 12 evaluations at the default objective_every = 10
     o.tolerance = 0;
     o.overrelaxation = omega;
     o.compute_errors = false;

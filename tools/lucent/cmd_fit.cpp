@@ -191,6 +191,10 @@ void add_fit_command(CLI::App& app) {
                   "Step exponent omega of the multiplicative updates (1 = plain MU; D is checked)")
       ->capture_default_str()
       ->check(CLI::Range(1.0, 2.0));
+  cmd->add_option("--objective-every", a->fit.objective_every,
+                  "Evaluate D (stopping rule, undo of rising steps, extrapolation) every N iterations")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
   cmd->add_option("--refine", a->fit.refine_iterations,
                   "Iterations of the reconstruction-aware refinement of G, F, H after the NMF (0 = off)")
       ->capture_default_str()
