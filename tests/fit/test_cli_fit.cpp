@@ -1,5 +1,6 @@
 // `lucent fit`, `lucent eval` and `lucent bench nmf` end to end on tiny atlases: outputs, JSON,
 // and the bad-input paths (exit code, message naming the file, no half-written output).
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
@@ -136,6 +137,16 @@ TEST_CASE("fit: CLI bench nmf reports timing, errors and the noise floor", "[fit
   CHECK(j["rows"][0]["fraction_of_peak"].get<double>() > 0);
   CHECK(j["rows"][0].contains("subedit"));
   CHECK(j["noise_floor"]["l1"]["avg"].get<double>() == Approx(0.01).epsilon(1e-3));
+  // The roofline uses the larger of the probes before and after the timings (a single probe
+  // caught in a slow moment inflated every fraction).
+  REQUIRE(j["probes"].size() == 2);
+  double peak = 0, copy = 0;
+  for (const auto& p : j["probes"]) {
+    peak = std::max(peak, p["peak_gflops"].get<double>());
+    copy = std::max({copy, p["copy_gbps_256mib"].get<double>(), p["copy_gbps_working_set"].get<double>()});
+  }
+  CHECK(j["peak_gflops"].get<double>() == peak);
+  CHECK(j["copy_gbps"].get<double>() == copy);
 }
 
 TEST_CASE("fit: noise_free_l2 removes independent noise from the error against a second acquisition") {
