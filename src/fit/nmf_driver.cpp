@@ -9,6 +9,8 @@
 #include <cstdio>
 #include <string>
 
+#include "fit/parallel.hpp"
+
 namespace lucent::fit {
 
 namespace {
@@ -22,12 +24,16 @@ std::string status(int c, int it, double obj) {
 // Geometric extrapolation of the factors from the previous accepted state `old` to `cur`:
 // log X <- log X + beta (log X - log X_old), i.e. X (X / X_old)^beta, which keeps X >= 0 and
 // continues the multiplicative steps along their own direction. Zeros stay zero.
+// One pow per factor value: on the host threads (single-threaded it was 6 ms per evaluation at
+// T = 16 on 108 x 108, a third of an NMF iteration).
 void extrapolate(std::vector<float>& cur, const std::vector<float>& old, double beta) {
-  for (std::size_t n = 0; n < cur.size(); ++n)
-    if (cur[n] > 0 && old[n] > 0) {
-      const double r = std::pow(double(cur[n]) / old[n], beta);
-      cur[n] = static_cast<float>(cur[n] * std::min(std::max(r, 1e-3), 1e3));
-    }
+  parallel_ranges(cur.size(), host_threads(), [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t n = b; n < e; ++n)
+      if (cur[n] > 0 && old[n] > 0) {
+        const double r = std::pow(double(cur[n]) / old[n], beta);
+        cur[n] = static_cast<float>(cur[n] * std::min(std::max(r, 1e-3), 1e3));
+      }
+  });
 }
 
 }  // namespace
