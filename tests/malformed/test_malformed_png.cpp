@@ -1,6 +1,6 @@
 // Malformed PNG pictures (read_png, used for masks and painted F/H images): headers claiming more
-// pixels than the file or the read limit can hold, non-regular files. No CLI command reads PNG
-// files on this branch yet; the editing commands add theirs to this table.
+// pixels than the file or the read limit can hold, non-regular files. The CLI paths that read PNG
+// files (edit masks, painted textures) have their cases in test_malformed_edit.cpp.
 #include <catch2/catch.hpp>
 #include <filesystem>
 
@@ -11,6 +11,18 @@ using namespace lucent;
 using namespace lucent::test;
 
 TEST_CASE("malformed: PNG pictures", "[malformed]") {
+  // The reader accepts a good file below the limit (else every refusal below would pass vacuously).
+  {
+    TempDir d;
+    Image im(5, 3, 3, 0.0f);
+    im.at(4, 2, 1) = 1.0f;
+    write_png(d.file("ok.png"), im);
+    const Image back = read_png(d.file("ok.png"));
+    CHECK(back.width == 5);
+    CHECK(back.height == 3);
+    CHECK(back.at(4, 2, 1) == 1.0f);
+    CHECK(back.at(0, 0, 1) == 0.0f);
+  }
   const malformed::Reader png{"png", [](const std::string& p) { read_png(p); }, {}};
   malformed::run(png, {
                           {"a 2 x 2 PNG whose header claims 16384 x 16384 pixels",
