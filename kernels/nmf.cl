@@ -23,9 +23,11 @@
 // ROWPASS = 1 (CPUs): a work-item owns RB point rows (-DRB, 2 on CPUs) of VW points. For every row
 //   of the other factor Y within the window of one of them (row y0 + r sees Y row yy at
 //   dy = yy - y0 - r), pass A forms FH of every offset of the RB rows in blocks of TA terms (-DTA:
-//   RB TA rows of X in registers), each load of Y feeding RB FMAs; its last block also forms the
-//   coefficients w q / FH and w (G from the knots, P, the mask, one divide) in a private array (L1),
-//   prefetching the next window row of P. Pass B walks the Y row once per block of TB terms with
+//   RB TA rows of X in registers), each load of Y feeding RB FMAs, into a private array (L1). A
+//   lean loop per row then forms the coefficients w q / FH and w (G from the knots, P, the mask,
+//   one divide) beside them, prefetching the next window row of P; the common case (no objective,
+//   no FH output, G-weighted loss) has its own copy with those flags as constants, which halved
+//   the loop's instructions (docs/fitting.md, round 5). Pass B walks the Y row once per block of TB terms with
 //   2 RB TB sums in registers (each load of Y feeds 2 RB FMAs; the sums of all terms live in memory
 //   between blocks). Every register set fits the 32 vector registers of AVX-512, where the one-pass
 //   loop needs 3T (docs/fitting.md: roofline, and the measured variants).
@@ -59,7 +61,6 @@ static inline floatv recip(const floatv d) {
 #define TA TERMS
 #endif
 #define NOFF (2 * WIN_R + 1)
-#define TA_LAST (TERMS % TA ? TERMS % TA : TA)  // terms of the last FH block
 // A software prefetch where the compiler has one (clang, so PoCL): a hint, never a fault.
 #if defined(__clang__)
 #define PREFETCH(p) __builtin_prefetch(p)
@@ -117,6 +118,49 @@ ALWAYS_INLINE void sum_block(const int tb, const int nt, __global const float* r
     den[r][tb + t] = d[r][t];
   }
 }
+// Zero coefficients for n offsets of a row that does not see the current Y row.
+ALWAYS_INLINE void zero_row(floatv* rr, floatv* wr, const int n) {
+  for (int i = 0; i < n; ++i) rr[i] = wr[i] = (floatv)(0.0f);
+}
+
+// The coefficients w q / FH and w of n consecutive offsets of one point row (fr: their FH) into
+// rr and wr, with the objective's terms added to *acc: P, the hat table and the knots walked by
+// pointers (the knots move with the offset in the H update, kstep = 1). Called with constant flags
+// for the common case, so that copy has no branches and no objective code.
+ALWAYS_INLINE void coef_row(const __global float* pp, const __global float4* hp, const __global float* kb,
+                            const int kstep, const floatv* fr, floatv* rr, floatv* wr, const int n, const int EB,
+                            const int ahead,
+                            const float c_sparse, const int weighted, const int with_objective, const int write_fh,
+                            __global float* fh_out, const __global float* P, floatv* acc) {
+  for (int i = 0; i < n; ++i) {
+    const float4 h = hp[i];
+    const __global float* v = kb + as_int(h.w);
+    kb += kstep;
+    const floatv g = h.x * LOADV(v) + h.y * LOADV(v + GPLANE);
+    const floatv p = LOADV(pp);
+    // The same offset of the next window row: P streams from memory, and the hardware
+    // prefetcher alone leaves this loop waiting for it (docs/fitting.md).
+    PREFETCH(pp + ahead);
+    // P < 0 marks exits outside the sample (and lanes past W): Omega needs no index tests.
+    const intv in = (p >= 0.0f) & (g > 0.0f);
+    const floatv f = fr[i];
+    // w q without a division for the G-weighted loss: G max(P / G - c, eps) = max(P - c G, eps G).
+    // max, not fmax: no operand is NaN (the readers refuse NaN), and fmax's NaN rules cost three
+    // instructions more per entry vector.
+    const floatv wq = weighted ? max(p - c_sparse * g, NMF_EPS * g) : max(p / g - c_sparse, (floatv)(NMF_EPS));
+    const floatv w = weighted ? g : (floatv)(1.0f);
+    const floatv rf = recip(f + NMF_EPS);
+    rr[i] = select((floatv)(0.0f), wq * rf, in);
+    wr[i] = select((floatv)(0.0f), w, in);
+    // The log costs as much as the FMAs of a few terms: the host asks for D every few iterations.
+    if (with_objective) {
+      const floatv q = wq / w;
+      *acc += select((floatv)(0.0f), w * f - wq + wq * log(fmax(q * rf, NMF_TINY)), in);
+    }
+    if (write_fh) STOREV(select((floatv)(0.0f), f, in), fh_out + (pp - P));
+    pp += EB;
+  }
+}
 #endif
 
 // X_t <- X_t (num_t / den_t)^omega at one vector of points. A term without weight keeps its
@@ -167,56 +211,38 @@ __kernel void nmf_update(__global const float* restrict P, __global const float*
     for (int yy = yy0; yy <= yy1; ++yy) {
       const int nrow = (yy + top) * Wp + x0 + left;
       floatv fh[RB][NOFF], ratio[RB][NOFF], wm[RB][NOFF];
-      // Pass A: FH of every offset for the RB rows, TA terms of X in registers at a time; the last
-      // block also forms the two coefficients w q / FH and w of each active row's offsets (0 where
-      // the row does not see this Y row), so their loads and divides overlap its FMAs.
       int krow[RB], act[RB];
       UNROLL_T for (int r = 0; r < RB; ++r) {
         const int dy = yy - y0 - r;
         act[r] = r < nr && dy >= -R && dy <= R;
         krow[r] = (clamp(dy, -R, R) + R) * side + R;
       }
-      int tb = 0;
+      // Pass A: FH of every offset for the RB rows, TA terms of X in registers at a time.
+      {
+        // The first block starts the sums from 0 (its own copy: no test per offset).
+        int tb = min(TA, TERMS);
+        fh_block(0, tb, 1, X, Y, own, nrow, dx0, dx1, fh);
 #pragma nounroll
-      for (; tb < TERMS - TA_LAST; tb += TA) fh_block(tb, TA, tb == 0, X, Y, own, nrow, dx0, dx1, fh);
-      floatv xr[RB][TA_LAST];
-      UNROLL_T for (int r = 0; r < RB; ++r) UNROLL_T for (int t = 0; t < TA_LAST; ++t) xr[r][t] =
-          LOADV(X + (tb + t) * GPLANE + own[r]);
-      const __global float* yp = Y + nrow + tb * GPLANE;
-      for (int dx = dx0; dx <= dx1; ++dx) {
-        floatv a[RB];
-        UNROLL_T for (int r = 0; r < RB; ++r) a[r] = TERMS == TA_LAST ? (floatv)(0.0f) : fh[r][dx + WIN_R];
-        UNROLL_T for (int t = 0; t < TA_LAST; ++t) {
-          const floatv yv = LOADV(yp + dx + t * GPLANE);
-          UNROLL_T for (int r = 0; r < RB; ++r) a[r] = fma(xr[r][t], yv, a[r]);
-        }
-        UNROLL_T for (int r = 0; r < RB; ++r) {
-          if (!act[r]) {
-            ratio[r][dx + WIN_R] = wm[r][dx + WIN_R] = (floatv)(0.0f);
-            continue;
-          }
-          const int k = krow[r] + dx, nb = nrow + dx;
-          const floatv g = iso_value(knots + (g_at_exit ? nb : own[r]), hat[k]);
-          const floatv p = LOADV(P + blk[r] + k * EB);
-          // The same offset of the next window row: P streams from memory, and the hardware
-          // prefetcher alone leaves this loop waiting for it (docs/fitting.md).
-          PREFETCH(P + blk[r] + (k + side) * EB);
-          // P < 0 marks exits outside the sample (and lanes past W): Omega needs no index tests.
-          const intv in = (p >= 0.0f) & (g > 0.0f);
-          const floatv f = a[r];
-          // w q without a division for the G-weighted loss: G max(P / G - c, eps) = max(P - c G, eps G).
-          const floatv wq = weighted ? fmax(p - c_sparse * g, NMF_EPS * g) : fmax(p / g - c_sparse, NMF_EPS);
-          const floatv w = weighted ? g : (floatv)(1.0f);
-          const floatv rf = recip(f + NMF_EPS);
-          ratio[r][dx + WIN_R] = select((floatv)(0.0f), wq * rf, in);
-          wm[r][dx + WIN_R] = select((floatv)(0.0f), w, in);
-          // The log costs as much as the FMAs of a few terms: the host asks for D every few iterations.
-          if (with_objective) {
-            const floatv q = wq / w;
-            acc += select((floatv)(0.0f), w * f - wq + wq * log(fmax(q * rf, NMF_TINY)), in);
-          }
-          if (write_fh) STOREV(select((floatv)(0.0f), f, in), fh_out + blk[r] + k * EB);
-        }
+        for (; tb + TA <= TERMS; tb += TA) fh_block(tb, TA, 0, X, Y, own, nrow, dx0, dx1, fh);
+#if TERMS > TA && TERMS % TA
+        fh_block(tb, TERMS % TA, 0, X, Y, own, nrow, dx0, dx1, fh);
+#endif
+      }
+      // The coefficients w q / FH and w of each row's offsets (0 where the row does not see this
+      // Y row), one lean loop per row; the loop without the objective is the common case (the host
+      // asks for D every few iterations) and gets its own copy with the flags as constants.
+      UNROLL_T for (int r = 0; r < RB; ++r) {
+        const int k0 = krow[r] + dx0;
+        const __global float* kb = knots + (g_at_exit ? nrow + dx0 : own[r]);
+        if (!act[r])
+          zero_row(ratio[r] + WIN_R + dx0, wm[r] + WIN_R + dx0, dx1 - dx0 + 1);
+        else if (weighted && !with_objective && !write_fh)
+          coef_row(P + blk[r] + k0 * EB, hat + k0, kb, g_at_exit, fh[r] + WIN_R + dx0, ratio[r] + WIN_R + dx0,
+                   wm[r] + WIN_R + dx0, dx1 - dx0 + 1, EB, side * EB, c_sparse, 1, 0, 0, fh_out, P, &acc);
+        else
+          coef_row(P + blk[r] + k0 * EB, hat + k0, kb, g_at_exit, fh[r] + WIN_R + dx0, ratio[r] + WIN_R + dx0,
+                   wm[r] + WIN_R + dx0, dx1 - dx0 + 1, EB, side * EB, c_sparse, weighted, with_objective, write_fh,
+                   fh_out, P, &acc);
       }
       // Pass B: the 2T sums of the RB rows, TB terms at a time.
       if (mode) {
