@@ -15,3 +15,8 @@ target_compile_options(anisotropy PRIVATE ${LUCENT_WARNINGS})
 add_executable(render_specks render_specks.cpp)
 target_link_libraries(render_specks PRIVATE lucent_internal)
 target_compile_options(render_specks PRIVATE ${LUCENT_WARNINGS})
+# The ceiling of the NMF kernel's loop shapes on an AVX-512 core (docs/fitting.md, round 5).
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  add_executable(nmf_loop_ceiling nmf_loop_ceiling.cpp)
+  target_compile_options(nmf_loop_ceiling PRIVATE ${LUCENT_WARNINGS} -O3)
+endif()
