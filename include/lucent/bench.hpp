@@ -1,11 +1,11 @@
 // Device peak measurement, so that every benchmark can report the fraction of the device's
 // own fp32 FMA throughput and copy bandwidth that it reaches.
 #pragma once
-#include "lucent/export.hpp"
 #include <string>
 #include <vector>
 
 #include "lucent/context.hpp"
+#include "lucent/export.hpp"
 
 LUCENT_API_BEGIN
 namespace lucent {
@@ -13,6 +13,7 @@ namespace lucent {
 struct PeakVariant {
   int vector_width = 1;  ///< float, float4, float8, float16 per work-item
   double gflops = 0;
+  double gflop_per_launch = 0;  ///< work of one timed launch (too little and launch overhead shows)
 };
 
 struct PeakResult {

@@ -32,20 +32,23 @@ PeakResult measure_peak(const Context& ctx, int repeats, bool quick) {
   for (int vec : {1, 4, 8, 16}) {
     const std::string opts = "-DVEC=" + std::to_string(vec) + " -DCHAINS=" + std::to_string(kChains);
     cl::Kernel k = rt->kernel("peak.cl", "peak_fma", opts);
-    const int n = static_cast<int>(local) * cu * (quick ? 4 : 64) * (16 / vec);
-    const int iters = quick ? 256 : 4096;
+    // Quick: 1/16 of the full probe's work. (It was 1/256, ~0.1 ms per launch, and read half the
+    // FMA peak, which doubled every fraction of the roofline that `bench nmf --quick` printed.)
+    const int n = static_cast<int>(local) * cu * (quick ? 16 : 64) * (16 / vec);
+    const int iters = quick ? 1024 : 4096;
     cl::Buffer out = rt->alloc(sizeof(float) * static_cast<std::size_t>(n));
     k.args(out, iters, n);
     const double s = best_of(*rt, k, static_cast<std::size_t>(n), local, repeats);
     const double flops = 2.0 * n * static_cast<double>(iters) * kChains * vec;
-    res.variants.push_back({vec, s > 0 ? flops / s * 1e-9 : 0.0});
+    res.variants.push_back({vec, s > 0 ? flops / s * 1e-9 : 0.0, flops * 1e-9});
   }
   const auto best = std::max_element(res.variants.begin(), res.variants.end(),
                                      [](const PeakVariant& a, const PeakVariant& b) { return a.gflops < b.gflops; });
   res.fma_gflops = best->gflops;
   res.best_vector_width = best->vector_width;
 
-  const std::size_t n4 = quick ? (std::size_t(1) << 18) : (std::size_t(1) << 24);  // float4s: 4 MiB or 256 MiB
+  // float4s: 64 or 256 MiB, both beyond a last-level cache (a 4 MiB quick copy read the cache).
+  const std::size_t n4 = quick ? (std::size_t(1) << 22) : (std::size_t(1) << 24);
   cl::Buffer src = rt->alloc(n4 * 16), dst = rt->alloc(n4 * 16);
   rt->fill_zero(src);
   cl::Kernel copy = rt->kernel("peak.cl", "peak_copy", "-DVEC=1 -DCHAINS=1");

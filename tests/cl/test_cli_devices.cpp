@@ -35,6 +35,22 @@ TEST_CASE("cli: bench peak --json reports GFLOP/s and GB/s") {
   CHECK(doc["host_fma_gflops"].get<double>() > 0);
 }
 
+TEST_CASE("cli: bench peak --quick probes a sixteenth of the full work, and copies past the caches") {
+  // Regression: the quick probe's launches were 1/256 of the full ones (~0.1 ms on a CPU) and read
+  // half the FMA peak; its 4 MiB copy stayed in the cache. Sizes, not times: no timing in tests.
+  const auto quick = nlohmann::json::parse(run_cli("bench peak --quick --repeats 1 --no-host --json").out);
+  const auto full = nlohmann::json::parse(run_cli("bench peak --repeats 1 --no-host --json").out);
+  REQUIRE(quick["variants"].size() == full["variants"].size());
+  for (std::size_t i = 0; i < quick["variants"].size(); ++i) {
+    const double q = quick["variants"][i]["gflop_per_launch"].get<double>();
+    const double f = full["variants"][i]["gflop_per_launch"].get<double>();
+    CHECK(q > 0);
+    CHECK(q == Approx(f / 16).epsilon(1e-9));
+  }
+  CHECK(quick["copy_mib"].get<double>() >= 64);
+  CHECK(full["copy_mib"].get<double>() >= 256);
+}
+
 TEST_CASE("cli: unknown subcommand and no subcommand fail") {
   CHECK(run_cli("no-such-command").code != 0);
   CHECK(run_cli("").code != 0);

@@ -1,9 +1,9 @@
 // `lucent bench ...`: the benchmark subcommands. This file creates `bench` and `bench peak`;
 // the others (acquire, nmf, ...) live in cmd_bench_*.cpp and are registered here.
-#include <nlohmann/json.hpp>
+#include <fmt/core.h>
 
 #include <cstdio>
-#include <fmt/core.h>
+#include <nlohmann/json.hpp>
 
 #include "commands.hpp"
 #include "host_peak.hpp"
@@ -22,10 +22,13 @@ void run_peak(const PeakArgs& a) {
   const PeakResult r = measure_peak(ctx, a.repeats, a.quick);
   const double host = a.no_host ? 0.0 : host_fma_gflops(0, a.quick ? 0.1 : 0.5);
   if (a.json) {
-    nlohmann::json j = {{"benchmark", "peak"}, {"device", r.device}, {"fma_gflops", r.fma_gflops},
-                        {"best_vector_width", r.best_vector_width}, {"copy_gbps", r.copy_gbps},
-                        {"copy_mib", r.copy_mib}, {"seconds", r.seconds}};
-    for (const auto& v : r.variants) j["variants"].push_back({{"vector_width", v.vector_width}, {"gflops", v.gflops}});
+    nlohmann::json j = {{"benchmark", "peak"},        {"device", r.device},
+                        {"fma_gflops", r.fma_gflops}, {"best_vector_width", r.best_vector_width},
+                        {"copy_gbps", r.copy_gbps},   {"copy_mib", r.copy_mib},
+                        {"seconds", r.seconds}};
+    for (const auto& v : r.variants)
+      j["variants"].push_back(
+          {{"vector_width", v.vector_width}, {"gflops", v.gflops}, {"gflop_per_launch", v.gflop_per_launch}});
     if (!a.no_host) {
       j["host_fma_gflops"] = host;
       j["device_fraction_of_host"] = host > 0 ? r.fma_gflops / host : 0.0;
@@ -36,7 +39,8 @@ void run_peak(const PeakArgs& a) {
   fmt::print("device: {}\n", r.device);
   fmt::print("{:<28} {:>12}\n", "probe", "result");
   for (const auto& v : r.variants)
-    fmt::print("{:<28} {:>8.1f} GFLOP/s\n", fmt::format("fp32 FMA, float{}", v.vector_width == 1 ? "" : std::to_string(v.vector_width)), v.gflops);
+    fmt::print("{:<28} {:>8.1f} GFLOP/s\n",
+               fmt::format("fp32 FMA, float{}", v.vector_width == 1 ? "" : std::to_string(v.vector_width)), v.gflops);
   fmt::print("{:<28} {:>8.1f} GFLOP/s (float{})\n", "fp32 FMA peak", r.fma_gflops, r.best_vector_width);
   fmt::print("{:<28} {:>8.1f} GB/s ({:.0f} MiB buffers)\n", "copy bandwidth", r.copy_gbps, r.copy_mib);
   if (!a.no_host)
