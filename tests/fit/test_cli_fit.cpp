@@ -38,6 +38,12 @@ TEST_CASE("fit: CLI fit and eval on a tiny atlas", "[fit][cli]") {
   CHECK(j["models"][0]["factored_bytes"] == j["models"][1]["factored_bytes"]);  // equal storage by default
   CHECK(read_model(ours).terms() == 3);
   CHECK(read_model(sub).kind() == ModelKind::SubEdit);
+  // Memory: the sample's bytes (10 x 8 points, R = 2: 25 offsets, 3 channels of floats) and the
+  // process's peak in bytes (ru_maxrss is KiB: the peak is far above the tiny sample).
+  CHECK(j["sample_bytes"].get<std::size_t>() == std::size_t(10) * 8 * 25 * 3 * sizeof(float));
+  CHECK(j["peak_rss_bytes"].get<std::size_t>() > std::size_t(1) << 20);
+  CHECK(j["peak_rss_over_sample"].get<double>() ==
+        Approx(j["peak_rss_bytes"].get<double>() / j["sample_bytes"].get<double>()));
 
   const std::string recon = dir.file("recon.exr");
   const auto ev =

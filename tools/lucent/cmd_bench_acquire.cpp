@@ -5,7 +5,6 @@
 // warm-up acquisition is discarded first: it pays the kernel build and PoCL's per-local-size
 // compile.
 #include <fmt/core.h>
-#include <sys/resource.h>
 
 #include <cstdio>
 #include <memory>
@@ -13,6 +12,7 @@
 
 #include "acquire_cli.hpp"
 #include "commands.hpp"
+#include "host_peak.hpp"
 #include "lucent/bench.hpp"
 
 namespace lucent::cli {
@@ -24,12 +24,6 @@ struct BenchAcquireArgs {
   std::string method = "monte-carlo", source = "line";
   bool json = false, quick_peak = false;
 };
-
-double peak_rss_mib() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return static_cast<double>(u.ru_maxrss) / 1024.0;  // kB on Linux
-}
 
 void run_bench_diffusion(const BenchAcquireArgs& a) {
   Context ctx = Context::from_env();
@@ -44,7 +38,7 @@ void run_bench_diffusion(const BenchAcquireArgs& a) {
   const AcquireStats::Solver& v = st.solver;
   const double per_solve = v.solves ? st.seconds / static_cast<double>(v.solves) : 0.0;
   const double gbps = v.solver_seconds > 0 ? v.bytes_moved / v.solver_seconds * 1e-9 : 0.0;
-  const double rss = peak_rss_mib();
+  const double rss = double(peak_rss_bytes()) / 1048576.0;
   if (a.json) {
     nlohmann::json j = acquisition_json(a.o, s, st);
     j["benchmark"] = "acquire";

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "host_peak.hpp"
 #include "io/output_guard.hpp"
 #include "lucent/bench.hpp"
 #include "lucent/image.hpp"
@@ -74,12 +75,6 @@ Model synthetic_model() {
 double load_average() {
   double l[1] = {0};
   return getloadavg(l, 1) == 1 ? l[0] : -1.0;
-}
-
-std::size_t peak_rss_bytes() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return std::size_t(u.ru_maxrss) * 1024;
 }
 
 // Relative RMS over the vertices a strided brute force evaluated (every stride-th in octree

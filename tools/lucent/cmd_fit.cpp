@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "host_peak.hpp"
 #include "io/output_guard.hpp"
 #include "lucent/error.hpp"
 #include "lucent/fit.hpp"
@@ -124,6 +125,12 @@ void run_fit(const FitArgs& a) {
                         {"iterations", ours.fit.iterations},
                         {"objective", ours.fit.objective},
                         {"warnings", warnings}};
+    // The process's peak resident memory against the sample's in memory (issue 10: <= 2x; with
+    // --subedit or --terms auto the peak covers those fits too).
+    const std::size_t rss = peak_rss_bytes();
+    j["sample_bytes"] = s.bytes();
+    j["peak_rss_bytes"] = rss;
+    j["peak_rss_over_sample"] = s.bytes() > 0 ? double(rss) / double(s.bytes()) : 0.0;
     for (const auto& r : rows) j["models"].push_back(model_json(r, orig, false));
     if (!a.subedit.empty()) j["subedit_seconds"] = sub.fit.seconds;
     for (const auto& p : trace)

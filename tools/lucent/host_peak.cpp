@@ -2,6 +2,8 @@
 // widest instruction set the running CPU has, so the binary stays portable.
 #include "host_peak.hpp"
 
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -67,6 +69,12 @@ double host_fma_gflops(int threads, double seconds) {
   for (auto& th : pool) th.join();
   const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return 2.0 * lanes_per_iter() * static_cast<double>(iters) * static_cast<double>(blocks.load()) / el * 1e-9;
+}
+
+std::size_t peak_rss_bytes() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return std::size_t(u.ru_maxrss) * 1024;
 }
 
 }  // namespace lucent::cli
