@@ -27,9 +27,9 @@
 //   lean loop per row then forms the coefficients w q / FH and w (G from the knots, P, the mask,
 //   one divide) beside them, prefetching the next window row of P; the common case (no objective,
 //   no FH output, G-weighted loss) has its own copy with those flags as constants, which halved
-//   the loop's instructions (docs/fitting.md, round 5). Pass B walks the Y row once per block of TB terms with
-//   2 RB TB sums in registers (each load of Y feeds 2 RB FMAs; the sums of all terms live in memory
-//   between blocks). Every register set fits the 32 vector registers of AVX-512, where the one-pass
+//   the loop's instructions (docs/fitting.md, round 5). Pass B walks the Y row once per block of
+//   TB terms with 2 RB TB sums in registers (each load of Y feeds 2 RB FMAs; the sums of all terms
+//   live in memory between blocks). Every register set fits the 32 vector registers of AVX-512, where the one-pass
 //   loop needs 3T (docs/fitting.md: roofline, and the measured variants).
 #include "nmf_common.h"
 
@@ -129,9 +129,8 @@ ALWAYS_INLINE void zero_row(floatv* rr, floatv* wr, const int n) {
 // for the common case, so that copy has no branches and no objective code.
 ALWAYS_INLINE void coef_row(const __global float* pp, const __global float4* hp, const __global float* kb,
                             const int kstep, const floatv* fr, floatv* rr, floatv* wr, const int n, const int EB,
-                            const int ahead,
-                            const float c_sparse, const int weighted, const int with_objective, const int write_fh,
-                            __global float* fh_out, const __global float* P, floatv* acc) {
+                            const int ahead, const float c_sparse, const int weighted, const int with_objective,
+                            const int write_fh, __global float* fh_out, const __global float* P, floatv* acc) {
   for (int i = 0; i < n; ++i) {
     const float4 h = hp[i];
     const __global float* v = kb + as_int(h.w);
