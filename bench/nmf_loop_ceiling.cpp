@@ -119,8 +119,8 @@ AVX512 void pass_b(Data& d) {
   }
 }
 
-// FMA-only: 12 independent chains (latency 4 x 2 ports + slack), the same number of FMAs per call
-// as one pass-B call at RB 2.
+// FMA-only: 12 independent chains (latency 4 x 2 ports + slack), 744 x 12 FMAs per call (4x a
+// pass-B call at RB 2: long enough that the call overhead does not show).
 AVX512 void peak(Data& d) {
   __m512 a[12];
   const __m512 b = _mm512_load_ps(d.x[0][1]), c = _mm512_load_ps(d.x[0][2]);
@@ -202,20 +202,25 @@ int main(int argc, char** argv) {
   const double pk = gflops[0];
   // One iteration's FMAs: pass A 1/3, pass B 2/3 (2T of the 6T FMAs per entry and update are FH).
   auto combined = [&](int a, int b) { return 1.0 / ((1.0 / 3) / (gflops[a] / pk) + (2.0 / 3) / (gflops[b] / pk)); };
-  const double kernel_shapes = combined(1, 5), best_shapes = combined(4, 7);
+  // The best measured shape of each pass among those with the kernel's unaligned loads.
+  const int best_a = gflops[3] > gflops[4] ? (gflops[3] > gflops[1] ? 3 : 1) : (gflops[4] > gflops[1] ? 4 : 1);
+  const int best_b = gflops[7] > gflops[5] ? 7 : 5;
+  const double kernel_shapes = combined(1, 5), best_shapes = combined(best_a, best_b);
   if (json) {
     std::printf("{\"threads\": 1, \"terms\": %d, \"offsets\": %d, \"peak_gflops\": %.2f, \"shapes\": [", T, NOFF, pk);
     for (std::size_t i = 1; i < shapes.size(); ++i)
       std::printf("%s{\"pass\": \"%s\", \"shape\": \"%s\", \"gflops\": %.2f, \"fraction_of_peak\": %.4f}",
                   i > 1 ? ", " : "", shapes[i].pass, shapes[i].name, gflops[i], gflops[i] / pk);
-    std::printf("], \"combined_kernel_shapes\": %.4f, \"combined_best_shapes\": %.4f}\n", kernel_shapes, best_shapes);
+    std::printf("], \"combined_kernel_shapes\": %.4f, \"combined_best_shapes\": %.4f, \"best_a\": \"%s\", \"best_b\": \"%s\"}\n",
+                kernel_shapes, best_shapes, shapes[std::size_t(best_a)].name, shapes[std::size_t(best_b)].name);
   } else {
     std::printf("one thread, T = %d, %d offsets per window row, L1-hot, FMAs only\n", T, NOFF);
     std::printf("%-6s %-32s %10s %10s\n", "pass", "shape", "GFLOP/s", "of peak");
     for (std::size_t i = 0; i < shapes.size(); ++i)
       std::printf("%-6s %-32s %10.1f %9.0f%%\n", shapes[i].pass, shapes[i].name, gflops[i], 100 * gflops[i] / pk);
-    std::printf("one iteration (A 1/3, B 2/3 of the FMAs): kernel's shapes %.0f%% of peak, best shapes %.0f%%\n",
-                100 * kernel_shapes, 100 * best_shapes);
+    std::printf("one iteration (A 1/3, B 2/3 of the FMAs): kernel's shapes %.0f%% of peak, best unaligned shapes"
+                " %.0f%% (%s; %s)\n",
+                100 * kernel_shapes, 100 * best_shapes, shapes[std::size_t(best_a)].name, shapes[std::size_t(best_b)].name);
   }
   std::free(d.y);
   return 0;

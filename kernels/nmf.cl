@@ -144,8 +144,9 @@ ALWAYS_INLINE void coef_row(const __global float* pp, const __global float4* hp,
     const intv in = (p >= 0.0f) & (g > 0.0f);
     const floatv f = fr[i];
     // w q without a division for the G-weighted loss: G max(P / G - c, eps) = max(P - c G, eps G).
-    // max, not fmax: no operand is NaN (the readers refuse NaN), and fmax's NaN rules cost three
-    // instructions more per entry vector.
+    // max, not fmax (whose NaN rules cost three instructions more per entry vector): the operands
+    // are finite wherever they count. P and the knots are (the readers refuse NaN and Inf); NaN or
+    // Inf arise only from P / G in lanes with G == 0, outside Omega, which the select discards.
     const floatv wq = weighted ? max(p - c_sparse * g, NMF_EPS * g) : max(p / g - c_sparse, (floatv)(NMF_EPS));
     const floatv w = weighted ? g : (floatv)(1.0f);
     const floatv rf = recip(f + NMF_EPS);

@@ -47,7 +47,7 @@ PeakResult measure_peak(const Context& ctx, int repeats, bool quick) {
   res.fma_gflops = best->gflops;
   res.best_vector_width = best->vector_width;
 
-  // float4s: 64 or 256 MiB, both beyond a last-level cache (a 4 MiB quick copy read the cache).
+  // float4s: 64 or 256 MiB, beyond most last-level caches (a 4 MiB quick copy read the cache).
   const std::size_t n4 = quick ? (std::size_t(1) << 22) : (std::size_t(1) << 24);
   cl::Buffer src = rt->alloc(n4 * 16), dst = rt->alloc(n4 * 16);
   rt->fill_zero(src);

@@ -78,8 +78,13 @@ TEST_CASE("fit: nmf kernels agree with the double references", "[fit][nmf][kerne
   // 13 x 11 points and R = 3: windows reach every edge, and every width leaves lanes past W.
   // (Each width and T is its own kernel build, seconds on a fresh CI machine: two T per width.)
   const RadialKnots knots = RadialKnots::for_window(5, 3);
-  for (const Variant& v : kVariants)
-    for (int T : {1, 5})  // 1: a single row; 5: odd, the FMA chain split in two
+  for (const Variant& v : kVariants) {
+    // 1: a single row; 5: odd, the FMA chain split in two (FH blocks of 2: first block, one pass
+    // of the block loop, remainder). The CPU default shape also gets T = 6: whole FH blocks after
+    // the first, the block loop running twice (as T = 16 with blocks of 8 does).
+    std::vector<int> terms = {1, 5};
+    if (v.vw == 16 && v.row_pass && !v.newton && v.rows == 2) terms.push_back(6);
+    for (int T : terms)
       for (NmfLoss loss : {NmfLoss::GKL, NmfLoss::Residual}) {
         fit::NmfTuning tune{v.vw, v.block, v.lx, v.ly};
         tune.row_pass = v.row_pass;
@@ -127,6 +132,8 @@ TEST_CASE("fit: nmf kernels agree with the double references", "[fit][nmf][kerne
 
         // An over-relaxed iteration from the device's state: X (num / den)^omega, the step through
         // exp2 / log2 (step_pow) against std::pow in double; the ratio's 1e-4 grows by omega.
+        // Without the objective, this is also what runs the row pass's constant-flag copy of the
+        // coefficient loop (kernels/nmf.cl, coef_row) for both updates.
         const double omega = 1.8;
         solver.set_overrelaxation(omega);
         const std::vector<double> H2 = fit::reference_update_h(lay, data, Fd, Hd, omega);
@@ -137,6 +144,7 @@ TEST_CASE("fit: nmf kernels agree with the double references", "[fit][nmf][kerne
         CHECK(max_rel_diff(lay, Ho, H2) < 2e-4);
         CHECK(max_rel_diff(lay, Fo, F2) < 2e-4);
       }
+  }
 }
 
 TEST_CASE("fit: nmf objective never increases, both losses", "[fit][nmf]") {
