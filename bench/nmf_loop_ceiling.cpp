@@ -32,9 +32,9 @@
 
 namespace {
 
-constexpr int T = 16;         // terms (the hardest case)
-constexpr int NOFF = 35;      // offsets per window row at R = 17
-constexpr int GP = 24992;     // floats per factor plane (108 x 108, R = 17: the kernel's grid)
+constexpr int T = 16;      // terms (the hardest case)
+constexpr int NOFF = 35;   // offsets per window row at R = 17
+constexpr int GP = 24992;  // floats per factor plane (108 x 108, R = 17: the kernel's grid)
 constexpr int MAXR = 4;
 
 struct Data {
@@ -134,7 +134,8 @@ struct Shape {
   const char* name;
   const char* pass;
   void (*fn)(Data&);
-  double fmas;  // FMAs (16 lanes each) per call
+  double fmas;           // FMAs (16 lanes each) per call
+  bool aligned = false;  // aligned Y loads: what the splits cost, not a shape the kernel can use
 };
 
 double seconds_per_call(void (*fn)(Data&), Data& d) {
@@ -188,11 +189,11 @@ int main(int argc, char** argv) {
   const std::vector<Shape> shapes = {
       {"fma only (12 chains)", "peak", peak, double(NOFF * 4 * T / 12 * 4) * 12},
       {"kernel: RB 2, TA 8", "A", pass_a<2, 8, false>, 2.0 * T * NOFF},
-      {"kernel, aligned Y: RB 2, TA 8", "A", pass_a<2, 8, true>, 2.0 * T * NOFF},
+      {"kernel, aligned Y: RB 2, TA 8", "A", pass_a<2, 8, true>, 2.0 * T * NOFF, true},
       {"RB 4, TA 4", "A", pass_a<4, 4, false>, 4.0 * T * NOFF},
       {"tile RB 4 x 5 offsets", "A", pass_a_tile<4, 5>, 4.0 * T * NOFF},
       {"kernel: RB 2, TB 4", "B", pass_b<2, 4, false>, per_call_b},
-      {"kernel, aligned Y: RB 2, TB 4", "B", pass_b<2, 4, true>, per_call_b},
+      {"kernel, aligned Y: RB 2, TB 4", "B", pass_b<2, 4, true>, per_call_b, true},
       {"RB 4, TB 2", "B", pass_b<4, 2, false>, 2.0 * per_call_b},
   };
   std::vector<double> gflops;
@@ -203,24 +204,34 @@ int main(int argc, char** argv) {
   // One iteration's FMAs: pass A 1/3, pass B 2/3 (2T of the 6T FMAs per entry and update are FH).
   auto combined = [&](int a, int b) { return 1.0 / ((1.0 / 3) / (gflops[a] / pk) + (2.0 / 3) / (gflops[b] / pk)); };
   // The best measured shape of each pass among those with the kernel's unaligned loads.
-  const int best_a = gflops[3] > gflops[4] ? (gflops[3] > gflops[1] ? 3 : 1) : (gflops[4] > gflops[1] ? 4 : 1);
-  const int best_b = gflops[7] > gflops[5] ? 7 : 5;
+  auto best = [&](const char* pass) {
+    int i_best = -1;
+    for (std::size_t i = 0; i < shapes.size(); ++i)
+      if (!std::strcmp(shapes[i].pass, pass) && !shapes[i].aligned &&
+          (i_best < 0 || gflops[i] > gflops[std::size_t(i_best)]))
+        i_best = int(i);
+    return i_best;
+  };
+  const int best_a = best("A"), best_b = best("B");
   const double kernel_shapes = combined(1, 5), best_shapes = combined(best_a, best_b);
   if (json) {
     std::printf("{\"threads\": 1, \"terms\": %d, \"offsets\": %d, \"peak_gflops\": %.2f, \"shapes\": [", T, NOFF, pk);
     for (std::size_t i = 1; i < shapes.size(); ++i)
       std::printf("%s{\"pass\": \"%s\", \"shape\": \"%s\", \"gflops\": %.2f, \"fraction_of_peak\": %.4f}",
                   i > 1 ? ", " : "", shapes[i].pass, shapes[i].name, gflops[i], gflops[i] / pk);
-    std::printf("], \"combined_kernel_shapes\": %.4f, \"combined_best_shapes\": %.4f, \"best_a\": \"%s\", \"best_b\": \"%s\"}\n",
-                kernel_shapes, best_shapes, shapes[std::size_t(best_a)].name, shapes[std::size_t(best_b)].name);
+    std::printf(
+        "], \"combined_kernel_shapes\": %.4f, \"combined_best_shapes\": %.4f, \"best_a\": \"%s\", \"best_b\": "
+        "\"%s\"}\n",
+        kernel_shapes, best_shapes, shapes[std::size_t(best_a)].name, shapes[std::size_t(best_b)].name);
   } else {
     std::printf("one thread, T = %d, %d offsets per window row, L1-hot, FMAs only\n", T, NOFF);
     std::printf("%-6s %-32s %10s %10s\n", "pass", "shape", "GFLOP/s", "of peak");
     for (std::size_t i = 0; i < shapes.size(); ++i)
       std::printf("%-6s %-32s %10.1f %9.0f%%\n", shapes[i].pass, shapes[i].name, gflops[i], 100 * gflops[i] / pk);
-    std::printf("one iteration (A 1/3, B 2/3 of the FMAs): kernel's shapes %.0f%% of peak, best unaligned shapes"
-                " %.0f%% (%s; %s)\n",
-                100 * kernel_shapes, 100 * best_shapes, shapes[std::size_t(best_a)].name, shapes[std::size_t(best_b)].name);
+    std::printf(
+        "one iteration (A 1/3, B 2/3 of the FMAs): kernel's shapes %.0f%% of peak, best unaligned shapes"
+        " %.0f%% (%s; %s)\n",
+        100 * kernel_shapes, 100 * best_shapes, shapes[std::size_t(best_a)].name, shapes[std::size_t(best_b)].name);
   }
   std::free(d.y);
   return 0;
