@@ -2,8 +2,13 @@
 // and the single launch path (rounded-up global sizes, named errors, optional profiling).
 #include "cl/runtime.hpp"
 
+#include <memory>
 #include <string>
 #include <vector>
+
+#if defined(__unix__) || defined(__APPLE__)
+#include <sys/mman.h>
+#endif
 
 #include "cl/device_query.hpp"
 #include "cl/program_cache.hpp"
@@ -56,6 +61,16 @@ Kernel& Kernel::raw_arg(unsigned index, std::size_t size, const void* value) {
 }
 
 // ---- Runtime ---------------------------------------------------------------------------------
+namespace {
+// Whether the device works in host memory (CPU devices), where a buffer may live in pages the
+// host maps for it (Runtime::alloc).
+bool host_unified(cl_device_id dev) {
+  cl_bool unified = CL_FALSE;
+  return clGetDeviceInfo(dev, CL_DEVICE_HOST_UNIFIED_MEMORY, sizeof unified, &unified, nullptr) == CL_SUCCESS &&
+         unified == CL_TRUE;
+}
+}  // namespace
+
 Runtime::Runtime(const DeviceInfo& info, bool profiling) : info_(info), profiling_(profiling) {
   auto [platform, device] = handles_of(info);
   dev_ = device;
@@ -69,6 +84,7 @@ Runtime::Runtime(const DeviceInfo& info, bool profiling) : info_(info), profilin
     clReleaseContext(ctx_);
     check(st, "clCreateCommandQueue", info.device_name);
   }
+  host_unified_ = host_unified(dev_);
 }
 
 Runtime::Runtime(cl_context ctx, cl_command_queue queue) : ctx_(ctx), queue_(queue) {
@@ -92,6 +108,7 @@ Runtime::Runtime(cl_context ctx, cl_command_queue queue) : ctx_(ctx), queue_(que
   }
   check(clRetainContext(ctx_), "clRetainContext");
   check(clRetainCommandQueue(queue_), "clRetainCommandQueue");
+  host_unified_ = host_unified(dev_);
 }
 
 Runtime::~Runtime() {
@@ -165,7 +182,51 @@ cl_program Runtime::build_program(const std::string& file, const std::string& so
   return prog;
 }
 
+namespace {
+#if defined(__unix__) || defined(__APPLE__)
+// Pages of a large buffer on a device that uses host memory (CPUs: PoCL), mapped for it alone
+// and unmapped when the driver deletes the buffer. A driver's own allocation of such a buffer is
+// malloc's, and glibc's dynamic mmap threshold (raised to the size of the last freed chunk, up to
+// 32 MiB) then puts the next one of that size on the heap, where freed arrays stay resident:
+// a three-channel fit grew its heap by one entry array per channel (docs/fitting.md, memory).
+struct Pages {
+  void* p;
+  std::size_t bytes;
+};
+void CL_CALLBACK unmap_pages(cl_mem, void* user) {
+  auto* pages = static_cast<Pages*>(user);
+  munmap(pages->p, pages->bytes);
+  delete pages;
+}
+// nullptr where any step fails (the caller then takes the driver's allocation).
+cl_mem page_backed_buffer(cl_context ctx, std::size_t bytes, cl_mem_flags flags) {
+  auto pages = std::make_unique<Pages>(Pages{nullptr, bytes});
+  void* p = mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  if (p == MAP_FAILED) return nullptr;
+  pages->p = p;
+  cl_int st = CL_SUCCESS;
+  cl_mem m = clCreateBuffer(ctx, flags | CL_MEM_USE_HOST_PTR, bytes, p, &st);
+  if (st != CL_SUCCESS) {
+    munmap(p, bytes);
+    return nullptr;
+  }
+  if (clSetMemObjectDestructorCallback(m, unmap_pages, pages.get()) != CL_SUCCESS) {
+    clReleaseMemObject(m);  // never used: deleted at once
+    munmap(p, bytes);
+    return nullptr;
+  }
+  pages.release();  // unmap_pages owns it now
+  return m;
+}
+#else
+cl_mem page_backed_buffer(cl_context, std::size_t, cl_mem_flags) { return nullptr; }
+#endif
+}  // namespace
+
 Buffer Runtime::alloc(std::size_t bytes, cl_mem_flags flags) {
+  constexpr cl_mem_flags host_flags = CL_MEM_USE_HOST_PTR | CL_MEM_ALLOC_HOST_PTR | CL_MEM_COPY_HOST_PTR;
+  if (host_unified_ && bytes >= kPageBackedBytes && !(flags & host_flags))
+    if (cl_mem m = page_backed_buffer(ctx_, bytes, flags)) return Buffer(m, bytes);
   cl_int st = CL_SUCCESS;
   cl_mem m = clCreateBuffer(ctx_, flags, bytes == 0 ? 1 : bytes, nullptr, &st);
   check(st, "clCreateBuffer", std::to_string(bytes) + " bytes");

@@ -108,7 +108,10 @@ class Runtime {
   /// Programs are built once per (file, options) in this process and cached on disk.
   Kernel kernel(const std::string& file, const std::string& kernel_name, const std::string& options = {});
 
+  /// A device buffer. On devices that work in host memory, one of kPageBackedBytes or more lives
+  /// in pages mapped for it alone (CL_MEM_USE_HOST_PTR), returned to the system when it is freed.
   Buffer alloc(std::size_t bytes, cl_mem_flags flags = CL_MEM_READ_WRITE);
+  static constexpr std::size_t kPageBackedBytes = std::size_t(4) << 20;
   /// Allocates and uploads.
   Buffer upload(const void* data, std::size_t bytes, cl_mem_flags flags = CL_MEM_READ_WRITE);
   template <class T>
@@ -145,6 +148,7 @@ class Runtime {
   cl_command_queue queue_ = nullptr;
   cl_device_id dev_ = nullptr;
   bool profiling_ = false;
+  bool host_unified_ = false;
   std::map<std::string, cl_program> programs_;
   RuntimeStats stats_;
   std::map<std::string, KernelTiming> timings_;

@@ -223,3 +223,38 @@ TEST_CASE("cl: cache key hash is stable FNV-1a") {
   CHECK(cl::fnv1a64("", 0) == 14695981039346656037ull);
   CHECK(cl::fnv1a64("a", 1) == 0xaf63dc4c8601ec8cull);
 }
+
+namespace {
+// Resident memory of this process, in bytes (Linux); 0 where /proc is missing.
+std::size_t resident_bytes() {
+  std::ifstream statm("/proc/self/statm");
+  std::size_t pages = 0, resident = 0;
+  if (!(statm >> pages >> resident)) return 0;
+  return resident * 4096;
+}
+}  // namespace
+
+TEST_CASE("cl: large buffers work and their memory leaves the process when they are freed") {
+  cl::Runtime& rt = *test::context().runtime();
+  // A kernel on buffers past the page-backed size (CPU devices: pages mapped for the buffer).
+  const int n = int(cl::Runtime::kPageBackedBytes / sizeof(float)) + 1000;
+  const auto y = run_saxpy(rt, n, 64);
+  bool ok = true;
+  for (int i = 0; i < n; i += 997) ok = ok && y[std::size_t(i)] == 2.0f * float(i) + 1.0f;
+  CHECK(ok);
+  CHECK(y.back() == 2.0f * float(n - 1) + 1.0f);
+  // Regression (a three-channel fit grew by one entry array per channel): entry-array-sized
+  // buffers allocated, filled and freed in turn must not stay resident. With the driver's malloc,
+  // glibc's dynamic mmap threshold put the second one on the heap, where it stayed after free.
+  const std::size_t bytes = std::size_t(24) << 20;
+  const std::size_t before = resident_bytes();
+  if (before == 0) return;  // no /proc: nothing to measure
+  for (int round = 0; round < 3; ++round) {
+    cl::Buffer b = rt.alloc(bytes);
+    rt.fill_zero(b);  // touches every page
+    rt.finish();
+  }
+  const std::size_t after = resident_bytes();
+  INFO("resident before " << before << " after " << after << " bytes");
+  if (rt.info().type == "cpu") CHECK(after < before + bytes / 2);
+}
