@@ -8,6 +8,8 @@
 #include <fstream>
 #include <optional>
 
+#include <unistd.h>
+
 #include "cl/program_cache.hpp"
 #include "cl/runtime.hpp"
 #include "lucent/bench.hpp"
@@ -230,7 +232,7 @@ std::size_t resident_bytes() {
   std::ifstream statm("/proc/self/statm");
   std::size_t pages = 0, resident = 0;
   if (!(statm >> pages >> resident)) return 0;
-  return resident * 4096;
+  return resident * std::size_t(sysconf(_SC_PAGESIZE));
 }
 }  // namespace
 
