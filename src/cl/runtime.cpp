@@ -260,6 +260,13 @@ void Runtime::fill_zero(const Buffer& b) {
   }
 }
 
+void Runtime::copy(const Buffer& src, const Buffer& dst) {
+  if (src.bytes() != dst.bytes()) throw Error("Runtime::copy: buffers of different sizes");
+  if (src.bytes() == 0) return;
+  check(clEnqueueCopyBuffer(queue_, src.get(), dst.get(), 0, 0, src.bytes(), 0, nullptr, nullptr),
+        "clEnqueueCopyBuffer", std::to_string(src.bytes()) + " bytes");
+}
+
 double Runtime::launch(const Kernel& k, Range global, Range local) {
   std::size_t g[3] = {global.x, global.y, global.z};
   const std::size_t l[3] = {local.x, local.y, local.z};

@@ -123,6 +123,8 @@ class Runtime {
   template <class T>
   void read(const Buffer& b, std::vector<T>& v) { read(b, v.data(), v.size() * sizeof(T)); }
   void fill_zero(const Buffer& b);
+  /// Copies the whole of `src` into `dst` (same size) on the device, in queue order.
+  void copy(const Buffer& src, const Buffer& dst);
 
   /// Enqueues `k` over `global` work-items in groups of `local` (0 = let the driver pick).
   /// Each global dimension is rounded up to a multiple of local: kernels must guard

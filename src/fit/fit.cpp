@@ -96,9 +96,9 @@ void refine_channel(fit::ReconRefiner& r, const Sample& sample, int c, const std
                     int iterations, double omega, fit::RefineState& st) {
   r.set_data(sample, c, weights);
   r.set_state(st);
+  st = fit::RefineState();  // on the device now
   r.run(iterations, omega);
-  st = r.state();
-  r.release_data();  // one entry array on the device at any time
+  st = r.take_state();  // and frees the device buffers: one entry array on the device at any time
 }
 
 }  // namespace
@@ -135,12 +135,14 @@ Model fit_model(const Context& ctx, const Sample& sample, const FitOptions& o, c
     std::vector<float> F, H;
     fit::initial_factors(lay, o.seed, c, F, H);
     solver.set_factors(F, H);
+    F = std::vector<float>();  // on the device now
+    H = std::vector<float>();
     const fit::NmfRunResult run = fit::run_nmf(solver, o, c, progress, trace, start);
     m.fit.objective[c] = run.objective;
     m.fit.iterations[c] = run.iterations;
     solver.get_factors(F, H);
     if (refiner) {
-      solver.release_profiles();  // the refinement's targets take P's place on the device
+      solver.release_buffers();  // the refinement's targets and state take the NMF's place on the device
       fit::RefineState st{std::move(iso), std::move(F), std::move(H)};
       refine_channel(*refiner, sample, c, weights, o.refine_iterations, o.refine_overrelaxation, st);
       iso = std::move(st.iso);

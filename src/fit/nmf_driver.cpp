@@ -26,13 +26,17 @@ std::string status(int c, int it, double obj) {
 // continues the multiplicative steps along their own direction. Zeros stay zero.
 // One pow per factor value: on the host threads (single-threaded it was 6 ms per evaluation at
 // T = 16 on 108 x 108, a third of an NMF iteration).
-void extrapolate(std::vector<float>& cur, const std::vector<float>& old, double beta) {
+// `old` is overwritten with the extrapolation of `cur`.
+void extrapolate_into(std::vector<float>& old, const std::vector<float>& cur, double beta) {
   parallel_ranges(cur.size(), host_threads(), [&](std::size_t b, std::size_t e, int) {
-    for (std::size_t n = b; n < e; ++n)
-      if (cur[n] > 0 && old[n] > 0) {
-        const double r = std::pow(double(cur[n]) / old[n], beta);
-        cur[n] = static_cast<float>(cur[n] * std::min(std::max(r, 1e-3), 1e3));
+    for (std::size_t n = b; n < e; ++n) {
+      float x = cur[n];
+      if (x > 0 && old[n] > 0) {
+        const double r = std::pow(double(x) / old[n], beta);
+        x = static_cast<float>(x * std::min(std::max(r, 1e-3), 1e3));
       }
+      old[n] = x;
+    }
   });
 }
 
@@ -75,15 +79,16 @@ NmfRunResult run_nmf(NmfSolver& solver, const FitOptions& o, int c, const Progre
     NmfSolver::normalize(solver.layout(), F, H);
     double dn = d;
     if (beta > 0 && have_step) {
-      std::vector<float> Fe = F, He = H;
-      extrapolate(Fe, F_ok, beta);
-      extrapolate(He, H_ok, beta);
-      solver.set_factors(Fe, He);
+      // The extrapolated factors are written over F_ok, H_ok, which this evaluation replaces
+      // either way (one host copy of the factors fewer).
+      extrapolate_into(F_ok, F, beta);
+      extrapolate_into(H_ok, H, beta);
+      solver.set_factors(F_ok, H_ok);
       const double de = solver.objective();
       if (de < d) {
         dn = de;
-        F.swap(Fe);
-        H.swap(He);
+        F.swap(F_ok);
+        H.swap(H_ok);
         beta = std::min(beta * 1.5, kBetaMax);
       } else {
         solver.set_factors(F, H);
@@ -99,8 +104,8 @@ NmfRunResult run_nmf(NmfSolver& solver, const FitOptions& o, int c, const Progre
     prev = dn;
     prev_it = it;
     if (keep) {
-      F_ok = F;
-      H_ok = H;
+      F_ok = std::move(F);  // F, H are read again from the device at the next evaluation
+      H_ok = std::move(H);
       have_step = true;
     }
     // MU never increases D in exact arithmetic; a tiny increase is float32 rounding: settled too.

@@ -181,9 +181,17 @@ void NmfSolver::set_loss(NmfLoss loss, double c_sparse) {
   c_sparse_ = static_cast<float>(c_sparse);
 }
 
+void NmfSolver::release_buffers() {
+  for (cl::Buffer* b : {&P_, &knots_, &hat_, &F_, &H_, &fh_}) *b = cl::Buffer();
+}
+
 void NmfSolver::set_factors(const std::vector<float>& F, const std::vector<float>& H) {
   if (F.size() != lay_.factor_floats() || H.size() != lay_.factor_floats())
     throw Error("NmfSolver::set_factors: factor arrays do not match the layout");
+  if (F_.bytes() == 0) {  // after release_buffers(); F and H carry their zero borders
+    F_ = rt_.alloc(lay_.factor_floats() * sizeof(float));
+    H_ = rt_.alloc(lay_.factor_floats() * sizeof(float));
+  }
   rt_.write(F_, F.data(), F.size() * sizeof(float));
   rt_.write(H_, H.data(), H.size() * sizeof(float));
 }

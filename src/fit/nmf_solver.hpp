@@ -101,8 +101,9 @@ class NmfSolver {
   void allocate_profiles();
   /// Writes point rows [y0, y1) of P (lay.row_begin(y1) - lay.row_begin(y0) floats).
   void write_profile_rows(int y0, int y1, const std::vector<float>& rows);
-  /// Frees the device copy of P (e.g. before the refinement allocates its own entry array).
-  void release_profiles() { P_ = cl::Buffer(); }
+  /// Frees every per-channel device buffer (P, knots, F, H, FH) while the refinement runs: the next
+  /// channel sets the profiles, the isotropic term and the factors again.
+  void release_buffers();
   /// Uploads the isotropic knots (points x S, [i][s]) onto the knot grid and the hat weights of
   /// every window offset: both updates form G from them (eq. 2).
   void set_isotropic(const std::vector<float>& iso, const RadialKnots& knots);

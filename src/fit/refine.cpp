@@ -78,10 +78,13 @@ ReconRefiner::ReconRefiner(const Context& ctx, const NmfLayout& layout, const Ra
   groups_ = cl::round_up(global_.x, local_.x) / local_.x * (cl::round_up(global_.y, local_.y) / local_.y);
   partial_ = rt_.alloc(groups_ * sizeof(float));
   hat_ = rt_.upload(nmf_hat_table(lay_, knots), CL_MEM_READ_ONLY);
-  for (cl::Buffer* b : {&F_, &H_, &out_}) {
-    *b = rt_.alloc(lay_.factor_floats() * sizeof(float));
-    rt_.fill_zero(*b);
-  }
+  // F, H and the state buffers are allocated by set_state() and freed by release_data(): a fit
+  // holds either the NMF's buffers or the refinement's, never both (docs/fitting.md, memory).
+}
+
+void ReconRefiner::release_data() {
+  for (cl::Buffer* b : {&B_, &w_, &knots_, &knots_out_, &F_, &H_, &out_, &F_before_, &H_before_, &knots_before_})
+    *b = cl::Buffer();
 }
 
 void ReconRefiner::set_data(const std::vector<float>& beta, const std::vector<float>& weights) {
@@ -115,8 +118,38 @@ void ReconRefiner::set_state(const RefineState& s) {
   const std::vector<float> grid = nmf_knot_grid(lay_, s.iso, S);
   knots_ = rt_.upload(grid);
   knots_out_ = rt_.upload(grid);  // same zero border and zero last plane
+  if (F_.bytes() == 0) {
+    // The kernel writes only the points of the sample: out_'s zero border stays zero through
+    // every swap, and F_, H_ get theirs from s.
+    for (cl::Buffer* b : {&F_, &H_, &out_}) *b = rt_.alloc(lay_.factor_floats() * sizeof(float));
+    rt_.fill_zero(out_);
+  }
   rt_.write(F_, s.F.data(), s.F.size() * sizeof(float));
   rt_.write(H_, s.H.data(), s.H.size() * sizeof(float));
+}
+
+RefineState ReconRefiner::take_state() {
+  for (cl::Buffer* b : {&B_, &w_, &knots_out_, &out_, &F_before_, &H_before_, &knots_before_}) *b = cl::Buffer();
+  RefineState s = state();
+  release_data();
+  return s;
+}
+
+void ReconRefiner::save_before() {
+  if (F_before_.bytes() == 0) {
+    F_before_ = rt_.alloc(F_.bytes());
+    H_before_ = rt_.alloc(H_.bytes());
+    knots_before_ = rt_.alloc(knots_.bytes());
+  }
+  rt_.copy(F_, F_before_);
+  rt_.copy(H_, H_before_);
+  rt_.copy(knots_, knots_before_);
+}
+
+void ReconRefiner::restore_before() {
+  rt_.copy(F_before_, F_);
+  rt_.copy(H_before_, H_);
+  rt_.copy(knots_before_, knots_);
 }
 
 RefineState ReconRefiner::state() {
@@ -185,17 +218,16 @@ std::vector<double> ReconRefiner::run(int iterations, double omega) {
   // J of a state comes with the F update that starts the next iteration (mode 3), so each step is
   // checked one launch late: if an over-relaxed step raised J, the state before it is restored
   // and the step redone with omega = 1 (the MM step, which cannot raise J). Three launches per
-  // iteration; the state is copied to the host before each over-relaxed step.
+  // iteration; before each over-relaxed step the state is copied on the device (mode 3 writes
+  // only out_, so F_, H_ and the knots still hold the state that was just checked).
   std::vector<double> J;
-  RefineState before, current;  // the state before the last step, and the state held now
-  bool unchecked = false;       // the last step was over-relaxed and its J not yet seen
-  double prev = 0;              // J of `before`
+  bool unchecked = false;  // the last step was over-relaxed and its J not yet seen
+  double prev = 0;         // J of the state saved by save_before()
   for (int steps = 0; steps < iterations;) {
-    if (omega > 1.0) current = state();
     launch(3, false, omega);
     const double j = sum_partials();  // J of the state held: after `steps` steps
     if (unchecked && j > prev) {
-      set_state(before);
+      restore_before();
       ++rejected_;
       omega = omega < 1.1 ? 1.0 : 1.0 + 0.5 * (omega - 1.0);
       launch(1, false, 1.0);
@@ -205,7 +237,7 @@ std::vector<double> ReconRefiner::run(int iterations, double omega) {
     }
     if (steps > 0) J.push_back(j);
     prev = j;
-    before = std::move(current);
+    if (omega > 1.0) save_before();
     finish_iteration(omega);
     unchecked = omega > 1.0;
     ++steps;
@@ -213,7 +245,7 @@ std::vector<double> ReconRefiner::run(int iterations, double omega) {
   if (iterations > 0) {
     double j = objective();
     if (unchecked && j > prev) {
-      set_state(before);
+      restore_before();
       ++rejected_;
       j = iterate(true, 1.0);
     }

@@ -42,10 +42,14 @@ class ReconRefiner {
   /// The same without the whole target array on the host: targets of channel c built and
   /// uploaded in blocks of point rows.
   void set_data(const Sample& sample, int c, const std::vector<float>& weights);
-  /// Frees the device copy of the targets (before the next channel's NMF allocates its P).
-  void release_data() { B_ = cl::Buffer(); }
+  /// Frees the targets, the weights and the state on the device (before the next channel's NMF
+  /// allocates its P): set_data() and set_state() again before the next run.
+  void release_data();
   void set_state(const RefineState& s);
   RefineState state();
+  /// state(), then release_data(); the targets are freed before the state is read back, so the
+  /// host copy never adds to the peak memory of a fit.
+  RefineState take_state();
 
   /// J = sum_e Om_e (R^_e - m_e + m_e log(m_e / R^_e)) of the current state (see the kernel).
   double objective();
@@ -62,6 +66,8 @@ class ReconRefiner {
   void launch(int mode, bool update_h, double omega = 1.0);
   void finish_iteration(double omega);  ///< H and knots updates after an F update into out_
   double sum_partials();
+  void save_before();     ///< F_, H_, knots_ -> the *_before_ copies, on the device
+  void restore_before();  ///< and back
 
   cl::Runtime& rt_;
   NmfLayout lay_;
@@ -69,6 +75,7 @@ class ReconRefiner {
   NmfTuning tune_;
   cl::Kernel k_;
   cl::Buffer B_, w_, knots_, knots_out_, hat_, F_, H_, out_, partial_;
+  cl::Buffer F_before_, H_before_, knots_before_;  ///< the state before an over-relaxed step
   cl::Range global_, local_;
   std::size_t groups_ = 0;
   int rejected_ = 0;

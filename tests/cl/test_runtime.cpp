@@ -260,3 +260,20 @@ TEST_CASE("cl: large buffers work and their memory leaves the process when they 
   INFO("resident before " << before << " after " << after << " bytes");
   if (rt.info().type == "cpu") CHECK(after < before + bytes / 2);
 }
+
+TEST_CASE("cl: copy duplicates a buffer on the device and refuses buffers of different sizes") {
+  cl::Runtime& rt = *test::context().runtime();
+  // Both sides of the page-backed size: driver-allocated and page-backed buffers.
+  for (std::size_t n : {std::size_t(1000), cl::Runtime::kPageBackedBytes / sizeof(float) + 3}) {
+    std::vector<float> v(n);
+    for (std::size_t i = 0; i < n; ++i) v[i] = float(i % 4099) * 0.5f - 7.0f;
+    const cl::Buffer src = rt.upload(v);
+    const cl::Buffer dst = rt.alloc(n * sizeof(float));
+    rt.copy(src, dst);
+    std::vector<float> back(n, 0.0f);
+    rt.read(dst, back);
+    CHECK(back == v);
+  }
+  const cl::Buffer a = rt.alloc(64), b = rt.alloc(128);
+  CHECK_THROWS_AS(rt.copy(a, b), Error);
+}

@@ -187,3 +187,50 @@ TEST_CASE("fit: refinement objective is scale-free and finite for tiny responses
     CHECK(J[1][k] == Approx(J[0][k]).epsilon(1e-3));
   }
 }
+
+TEST_CASE("fit: the refiner and the NMF solver free their device buffers and start again", "[fit][refine]") {
+  // fit_model() frees the NMF's buffers while the refinement runs and the refinement's before the
+  // next channel's NMF (peak memory, docs/fitting.md): a solver or refiner set up again after that
+  // must compute exactly what a fresh one computes.
+  const Sample s = test::blocked_sample(14, 11, 3, 9);
+  const fit::NmfTuning tune = fit::nmf_tuning(test::context());
+  Problem p = make_problem(s, 3, tune, 10);
+
+  fit::ReconRefiner r(test::context(), p.lay, p.knots, &tune);
+  std::vector<double> J[2];
+  fit::RefineState out[2];
+  int rejected[2];
+  for (int round = 0; round < 2; ++round) {
+    r.set_data(p.beta, p.w);
+    r.set_state(p.state);
+    const int before = r.rejected();
+    J[round] = r.run(12, 3.0);  // omega = 3 overshoots here: the device-side undo runs too
+    rejected[round] = r.rejected() - before;
+    out[round] = round == 0 ? r.state() : r.take_state();
+    if (round == 0) CHECK(r.take_state().F == out[0].F);
+    CHECK_THROWS_AS(r.objective(), Error);
+  }
+  CHECK(rejected[0] > 0);
+  CHECK(rejected[1] == rejected[0]);
+  CHECK(J[1] == J[0]);
+  CHECK(out[1].F == out[0].F);
+  CHECK(out[1].H == out[0].H);
+  CHECK(out[1].iso == out[0].iso);
+
+  std::vector<float> P = fit::symmetric_profiles(s, 1, p.lay);
+  fit::NmfSolver solver(test::context(), p.lay, p.knots.size(), fit::kNmfFloor, &tune);
+  std::vector<float> F[2], H[2];
+  double D[2];
+  for (int round = 0; round < 2; ++round) {
+    solver.set_data(fit::NmfData{&P, &p.state.iso, p.knots, NmfLoss::GKL, 0.01});
+    solver.set_factors(p.state.F, p.state.H);
+    for (int it = 0; it < 4; ++it) solver.iterate(false);
+    D[round] = solver.objective();
+    solver.get_factors(F[round], H[round]);
+    solver.release_buffers();
+    CHECK_THROWS_AS(solver.objective(), Error);
+  }
+  CHECK(D[1] == D[0]);
+  CHECK(F[1] == F[0]);
+  CHECK(H[1] == H[0]);
+}
