@@ -2,6 +2,9 @@
 // a message on stderr and a non-zero exit code.
 #include <cstdio>
 #include <exception>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include "commands.hpp"
 #include "io/temp_file.hpp"
@@ -9,6 +12,18 @@
 #include "lucent/version.hpp"
 
 namespace {
+// Every block of 256 KiB or more in pages of its own, returned to the system when freed. glibc's
+// default threshold grows to the size of the largest block freed (up to 32 MiB), after which the
+// fit's per-channel arrays (1-4 MB factor and knot planes, row blocks) come from the heap and its
+// holes stay resident: measured on a 108 x 108, R = 17 fit, peak 2.01x -> 1.94x the sample
+// (docs/fitting.md, memory). Embedding programs choose their own policy (mallopt or
+// GLIBC_TUNABLES=glibc.malloc.mmap_threshold=262144).
+void set_allocator_policy() {
+#if defined(__GLIBC__)
+  mallopt(M_MMAP_THRESHOLD, 256 * 1024);
+#endif
+}
+
 // An option given an empty value (`--subedit ''`, `-o ""`) is a mistake, never "absent": the
 // commands test optional paths with empty(), so without this `--subedit ''` silently did nothing.
 void refuse_empty_values(CLI::App& app) {
@@ -28,6 +43,7 @@ void refuse_empty_values(CLI::App& app) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  set_allocator_policy();
   CLI::App app{"lucent " LUCENT_VERSION_STRING " - measured anisotropic heterogeneous translucent materials (OpenCL)"};
   lucent::io::install_signal_cleanup();  // Ctrl-C / SIGTERM leave no temp file behind
   app.require_subcommand(1);
