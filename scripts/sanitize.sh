@@ -18,7 +18,12 @@ cmake --build "$build" -j"$(nproc)" >&2
 
 reports="$PWD/$build/sanitizer-reports"
 rm -rf "$reports" && mkdir -p "$reports"
-export ASAN_OPTIONS="log_path=$reports/asan:detect_leaks=1:halt_on_error=1:exitcode=86:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1"
+# intercept_tls_get_addr=0: GCC 12's sanitizer runtime (and LLVM's up to 16) takes a dynamic TLS
+# block whose address is 16 bytes past a page boundary for one with a pre-2.25 glibc header and
+# reads the words before it as its bounds; a malloc'd block lands there by chance, and then
+# LeakSanitizer's tracer crashes at exit ("Tracer caught signal 11", no leak found). Which test it
+# hits depends on the heap's layout: the PoCL worker threads' TLS here (docs/reliability.md).
+export ASAN_OPTIONS="log_path=$reports/asan:detect_leaks=1:halt_on_error=1:exitcode=86:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1:intercept_tls_get_addr=0"
 export UBSAN_OPTIONS="log_path=$reports/ubsan:print_stacktrace=1:halt_on_error=1:exitcode=87"
 export LSAN_OPTIONS="suppressions=$PWD/scripts/sanitize.supp:print_suppressions=0"
 export POCL_MAX_PTHREAD_COUNT=${POCL_MAX_PTHREAD_COUNT:-$(nproc)}
