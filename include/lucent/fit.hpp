@@ -87,6 +87,16 @@ struct FitTracePoint {
 Model fit_model(const Context& ctx, const Sample& sample, const FitOptions& options = {},
                 const ProgressFn& progress = {}, std::vector<FitTracePoint>* trace = nullptr);
 
+/// Whether every kernel fit_model() runs for a width x height sample of window radius `radius`
+/// with `options` is already built, in this process or in the on-disk program cache.
+bool fit_kernels_cached(const Context& ctx, int width, int height, int radius, const FitOptions& options = {});
+/// Builds those kernels and runs each once on placeholder data, so that the device's compiler
+/// does its work now (stored by the program cache and, on PoCL, by its own kernel cache). The
+/// `lucent` tool calls it in a child process before loading a sample whose kernels are not
+/// cached: PoCL keeps ~120 MB of compiler state for the life of a process that compiled, so a
+/// fit that only loads cached kernels peaks far lower (docs/fitting.md, memory).
+void prepare_fit_kernels(const Context& ctx, int width, int height, int radius, const FitOptions& options = {});
+
 /// One term count tried by fit_auto_terms().
 struct TermsCurvePoint {
   int terms = 0;

@@ -2,6 +2,7 @@
 // and the single launch path (rounded-up global sizes, named errors, optional profiling).
 #include "cl/runtime.hpp"
 
+#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -134,10 +135,26 @@ cl_program Runtime::program(const std::string& file, const std::string& options)
   return prog;
 }
 
+namespace {
+std::string full_options(const std::string& options) { return "-cl-std=CL1.2 " + options; }
+}  // namespace
+
+std::string Runtime::program_key(const std::string& file, const std::string& source, const std::string& opts) const {
+  return "lucent-program\n" + file + '\n' + opts + '\n' + info_.platform_version + '\n' + info_.device_name + '\n' +
+         info_.driver_version + '\n' + source;
+}
+
+bool Runtime::program_cached(const std::string& file, const std::string& options) const {
+  if (programs_.count(file + '\n' + options)) return true;
+  const ProgramCache cache(cache_dir());
+  if (!cache.enabled()) return false;
+  std::ifstream in(cache.path_for(program_key(file, kernel_source(file), full_options(options))), std::ios::binary);
+  return bool(in);
+}
+
 cl_program Runtime::build_program(const std::string& file, const std::string& source, const std::string& options) {
-  const std::string opts = "-cl-std=CL1.2 " + options;
-  const std::string key = "lucent-program\n" + file + '\n' + opts + '\n' + info_.platform_version + '\n' +
-                          info_.device_name + '\n' + info_.driver_version + '\n' + source;
+  const std::string opts = full_options(options);
+  const std::string key = program_key(file, source, opts);
   const ProgramCache cache(cache_dir());
   cl_int st = CL_SUCCESS;
   bool discarded = false;

@@ -107,6 +107,9 @@ class Runtime {
   /// Creates kernel `kernel_name` from kernels/`file` built with `options` (e.g. "-DT=16").
   /// Programs are built once per (file, options) in this process and cached on disk.
   Kernel kernel(const std::string& file, const std::string& kernel_name, const std::string& options = {});
+  /// Whether kernel() would find the program (file, options) built in this process or in the
+  /// on-disk cache, i.e. without compiling (a damaged cache entry still reads as present).
+  bool program_cached(const std::string& file, const std::string& options) const;
 
   /// A device buffer. On devices that work in host memory, one of kPageBackedBytes or more lives
   /// in pages mapped for it alone (CL_MEM_USE_HOST_PTR), returned to the system when it is freed.
@@ -143,6 +146,7 @@ class Runtime {
 
  private:
   cl_program program(const std::string& file, const std::string& options);
+  std::string program_key(const std::string& file, const std::string& source, const std::string& opts) const;
   cl_program build_program(const std::string& file, const std::string& source, const std::string& options);
 
   DeviceInfo info_;

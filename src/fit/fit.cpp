@@ -9,6 +9,7 @@
 #include <memory>
 #include <string>
 
+#include "cl/runtime.hpp"
 #include "fit/nmf_driver.hpp"
 #include "fit/nmf_solver.hpp"
 #include "fit/profile.hpp"
@@ -103,6 +104,53 @@ void refine_channel(fit::ReconRefiner& r, const Sample& sample, int c, const std
 
 }  // namespace
 
+namespace {
+RadialKnots fit_knots(const FitOptions& o, int radius) {
+  return o.knot_radii.empty() ? RadialKnots::for_window(o.knots, std::max(radius, 1)) : RadialKnots(o.knot_radii);
+}
+void check_shape(int width, int height, int radius) {
+  if (width < 1 || height < 1 || radius < 1)
+    throw InputError("", "", "fitting needs a sample of at least 1 x 1 points and a window radius of at least 1");
+}
+}  // namespace
+
+bool fit_kernels_cached(const Context& ctx, int width, int height, int radius, const FitOptions& o) {
+  check_options(o);
+  check_shape(width, height, radius);
+  const fit::NmfTuning tune = fit::nmf_tuning(ctx);
+  const fit::NmfLayout lay = fit::nmf_layout(width, height, radius, o.terms, tune);
+  const cl::Runtime& rt = *ctx.runtime();
+  if (!rt.program_cached("nmf.cl", fit::NmfSolver::program_options(lay, fit::kNmfFloor, tune))) return false;
+  return o.refine_iterations == 0 ||
+         rt.program_cached("nmf_refine.cl", fit::ReconRefiner::program_options(lay, fit_knots(o, radius).size()));
+}
+
+void prepare_fit_kernels(const Context& ctx, int width, int height, int radius, const FitOptions& o) {
+  check_options(o);
+  check_shape(width, height, radius);
+  const fit::NmfLayout lay = fit::nmf_layout(width, height, radius, o.terms, fit::nmf_tuning(ctx));
+  const RadialKnots knots = fit_knots(o, radius);
+  const int S = knots.size();
+  // Placeholder data: P allocated but not written (the kernel's results are not used), zero
+  // knots and factors. One iteration launches every variant of the update fit_model() runs.
+  std::vector<float> iso(std::size_t(lay.points()) * S, 0.0f), F(lay.factor_floats(), 0.0f), H = F;
+  {
+    fit::NmfSolver solver(ctx, lay, S);
+    solver.allocate_profiles();
+    solver.set_isotropic(iso, knots);
+    solver.set_factors(F, H);
+    solver.iterate(true);
+  }
+  if (o.refine_iterations > 0) {
+    fit::ReconRefiner r(ctx, lay, knots);
+    r.allocate_data();
+    r.set_state(fit::RefineState{iso, F, H});
+    r.run(1, 1.0);
+    r.release_data();
+  }
+  ctx.runtime()->finish();
+}
+
 Model fit_model(const Context& ctx, const Sample& sample, const FitOptions& o, const ProgressFn& progress,
                 std::vector<FitTracePoint>* trace) {
   check_options(o);
@@ -111,7 +159,7 @@ Model fit_model(const Context& ctx, const Sample& sample, const FitOptions& o, c
   const auto start = std::chrono::steady_clock::now();
   Model m(
       ModelKind::Ours, sample.width(), sample.height(), sample.radius(), sample.pitch_mm(),
-      o.knot_radii.empty() ? RadialKnots::for_window(o.knots, std::max(sample.radius(), 1)) : RadialKnots(o.knot_radii),
+      fit_knots(o, sample.radius()),
       o.terms);
   const fit::NmfLayout lay =
       fit::nmf_layout(sample.width(), sample.height(), sample.radius(), o.terms, fit::nmf_tuning(ctx));

@@ -102,6 +102,10 @@ NmfTuning nmf_tuning(const Context& ctx) {
   return t;
 }
 
+std::string NmfSolver::program_options(const NmfLayout& layout, double floor, const NmfTuning& tuning) {
+  return build_options(layout, floor, tuning);
+}
+
 NmfSolver::NmfSolver(const Context& ctx, const NmfLayout& layout, int knots, double floor, const NmfTuning* tuning)
     : rt_(*ctx.runtime()), lay_(layout), tune_(tuning ? *tuning : nmf_tuning(ctx)), S_(knots) {
   if (lay_.T < 1) throw Error("NmfSolver: T must be >= 1");

@@ -94,6 +94,8 @@ class NmfSolver {
             const NmfTuning* tuning = nullptr);
 
   const NmfLayout& layout() const { return lay_; }
+  /// The build options of nmf.cl for `layout` (what the constructor builds).
+  static std::string program_options(const NmfLayout& layout, double floor, const NmfTuning& tuning);
 
   /// Uploads the profile P (layout.entry_floats(); -1 off the sample). Replaces the previous one.
   void set_profiles(const std::vector<float>& P);

@@ -69,6 +69,8 @@ std::string options(const NmfLayout& lay, int S) {
 }
 }  // namespace
 
+std::string ReconRefiner::program_options(const NmfLayout& layout, int S) { return options(layout, S); }
+
 ReconRefiner::ReconRefiner(const Context& ctx, const NmfLayout& layout, const RadialKnots& knots,
                            const NmfTuning* tuning)
     : rt_(*ctx.runtime()), lay_(layout), knots_def_(knots), tune_(tuning ? *tuning : nmf_tuning(ctx)) {
@@ -85,6 +87,12 @@ ReconRefiner::ReconRefiner(const Context& ctx, const NmfLayout& layout, const Ra
 void ReconRefiner::release_data() {
   for (cl::Buffer* b : {&B_, &w_, &knots_, &knots_out_, &F_, &H_, &out_, &F_before_, &H_before_, &knots_before_})
     *b = cl::Buffer();
+}
+
+void ReconRefiner::allocate_data() {
+  B_ = cl::Buffer();
+  B_ = rt_.alloc(lay_.entry_floats() * sizeof(float), CL_MEM_READ_ONLY);
+  w_ = rt_.upload(std::vector<float>(lay_.grid_plane(), 0.0f), CL_MEM_READ_ONLY);
 }
 
 void ReconRefiner::set_data(const std::vector<float>& beta, const std::vector<float>& weights) {

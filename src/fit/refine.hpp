@@ -37,6 +37,9 @@ class ReconRefiner {
   ReconRefiner(const Context& ctx, const NmfLayout& layout, const RadialKnots& knots,
                const NmfTuning* tuning = nullptr);
 
+  /// The build options of nmf_refine.cl for `layout` and S knots (what the constructor builds).
+  static std::string program_options(const NmfLayout& layout, int S);
+
   /// Uploads the targets (layout.entry_floats()) and the point weights (W x H, row-major).
   void set_data(const std::vector<float>& beta, const std::vector<float>& weights);
   /// The same without the whole target array on the host: targets of channel c built and
@@ -45,6 +48,9 @@ class ReconRefiner {
   /// Frees the targets, the weights and the state on the device (before the next channel's NMF
   /// allocates its P): set_data() and set_state() again before the next run.
   void release_data();
+  /// Targets allocated but not written and zero weights: only for running the kernel once so
+  /// that the driver compiles it (prepare_fit_kernels()); what it computes then means nothing.
+  void allocate_data();
   void set_state(const RefineState& s);
   RefineState state();
   /// state(), then release_data(); the targets are freed before the state is read back, so the

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -176,4 +177,76 @@ TEST_CASE("fit: noise_free_l2 removes independent noise from the error against a
   CHECK(lucent::noise_free_l2(a, floor) == Approx(0.1).margin(0.01));  // ...the estimate is not
   CHECK(lucent::noise_free_l2(0.1, 0.2) == 0.0);                       // within the noise
   CHECK(std::isnan(lucent::noise_free_l2(1.0, 2.0)));                  // noise as large as the signal
+}
+
+TEST_CASE("fit: kernels not in the caches are compiled by a child process, and the fit only loads them",
+          "[fit][cli]") {
+  // The compiler's memory (~120 MB that PoCL keeps for the life of a process that compiled) must
+  // not share a process with the sample: with empty caches `lucent fit` runs `lucent prepare-fit`
+  // first and then builds nothing itself; the model is the same as with warm caches.
+  test::TempDir dir, lucent_cache, pocl_cache;
+  const std::string sample = dir.file("s.exr");
+  write_atlas(sample, test::blocked_sample(11, 7, 2, 8));
+  const std::string env = "LUCENT_CACHE_DIR=" + q(lucent_cache.path().string()) +
+                          " POCL_CACHE_DIR=" + q(pocl_cache.path().string());
+  nlohmann::json j[2];
+  for (int run = 0; run < 2; ++run) {
+    const auto r = test::run_cli("fit " + q(sample) + " --terms 2 --iterations 10 -o " + q(dir.file("m" +
+                                 std::to_string(run) + ".exr")) + " --json", env);
+    INFO(r.err);
+    REQUIRE(r.code == 0);
+    j[run] = nlohmann::json::parse(r.out);
+    CHECK(j[run]["programs"]["built"] == 0);
+    CHECK(j[run]["programs"]["from_cache"] == 2);  // nmf.cl and nmf_refine.cl
+    CHECK((r.err.find("compiling the fit's kernels") != std::string::npos) == (run == 0));
+  }
+  CHECK(j[0]["programs"]["kernels_prepared"] == true);
+  CHECK(j[1]["programs"]["kernels_prepared"] == false);
+  const Model m0 = read_model(dir.file("m0.exr")), m1 = read_model(dir.file("m1.exr"));
+  for (int c = 0; c < kChannels; ++c) {
+    CHECK(m0.factors(c).F == m1.factors(c).F);
+    CHECK(m0.factors(c).H == m1.factors(c).H);
+  }
+  // Without the refinement only nmf.cl is needed; a new T is a new program.
+  const auto r = test::run_cli("fit " + q(sample) + " --terms 3 --refine 0 --iterations 5 -o " +
+                               q(dir.file("m2.exr")) + " --json -q", env);
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  const auto k = nlohmann::json::parse(r.out)["programs"];
+  CHECK(k["kernels_prepared"] == true);
+  CHECK(k["built"] == 0);
+  CHECK(k["from_cache"] == 1);
+  CHECK(r.err.find("compiling") == std::string::npos);  // -q: no progress lines
+}
+
+TEST_CASE("fit: prepare-fit is internal, checks its options and makes fit_kernels_cached true", "[fit][cli]") {
+  CHECK(test::run_cli("--help").out.find("prepare-fit") == std::string::npos);
+  for (const std::string bad : {"--width 0 --height 4 --radius 2 --terms 2", "--width 4 --height 4 --radius 2",
+                                "--width 4 --height 4 --radius 2 --terms 0", "--width 4 --height 4 --radius 0 --terms 2"}) {
+    INFO(bad);
+    CHECK(test::run_cli("prepare-fit " + bad).code != 0);
+  }
+  test::TempDir lucent_cache;
+  FitOptions o;
+  o.terms = 2;
+  o.knots = 3;
+  const char* old_env = std::getenv("LUCENT_CACHE_DIR");
+  const std::string old_cache = old_env ? old_env : "";
+  setenv("LUCENT_CACHE_DIR", lucent_cache.path().string().c_str(), 1);
+  // A shape no other test fits, so that this process has not built it either.
+  const bool before = fit_kernels_cached(test::context(), 13, 3, 2, o);
+  const auto r = test::run_cli("prepare-fit --width 13 --height 3 --radius 2 --terms 2 --knots 3 --refine 4");
+  const bool after = fit_kernels_cached(test::context(), 13, 3, 2, o);
+  o.refine_iterations = 0;
+  const bool after_no_refine = fit_kernels_cached(test::context(), 13, 3, 2, o);
+  o.terms = 4;
+  const bool other_terms = fit_kernels_cached(test::context(), 13, 3, 2, o);
+  old_env ? (void)setenv("LUCENT_CACHE_DIR", old_cache.c_str(), 1) : (void)unsetenv("LUCENT_CACHE_DIR");
+  INFO(r.err);
+  CHECK(r.code == 0);
+  CHECK_FALSE(before);
+  CHECK(after);
+  CHECK(after_no_refine);
+  CHECK_FALSE(other_terms);
+  CHECK_THROWS_AS(fit_kernels_cached(test::context(), 0, 3, 2, o), InputError);
 }

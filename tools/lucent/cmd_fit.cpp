@@ -3,6 +3,8 @@
 // a Table-I summary on stdout (JSON with --json); outputs appear only when everything succeeded.
 #include <fmt/core.h>
 
+#include <array>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -11,6 +13,15 @@
 #include <string>
 #include <vector>
 
+#if defined(__linux__)
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#endif
+
+#include "cl/program_cache.hpp"
+#include "cl/runtime.hpp"
 #include "commands.hpp"
 #include "host_peak.hpp"
 #include "io/output_guard.hpp"
@@ -45,6 +56,50 @@ std::string non_negative_number(const std::string& text) {
   return {};
 }
 
+// Runs `lucent prepare-fit` for the sample's shape in a child process when the fit's kernels are
+// not cached and a disk cache exists to carry them over; true if the child succeeded. Anything
+// unusual (no /proc/self/exe, an unreadable header, a failed child) returns false and the fit
+// compiles in this process as before, reporting any error itself.
+bool prepare_kernels_in_child(const Context& ctx, const std::string& sample, const FitOptions& o, bool quiet) {
+#if defined(__linux__)
+  if (cl::cache_dir().empty()) return false;
+  AtlasHeader h;
+  try {
+    h = read_atlas_header(sample);
+    if (h.radius < 1 || fit_kernels_cached(ctx, h.width, h.height, h.radius, o)) return false;
+  } catch (const std::exception&) {
+    return false;
+  }
+  const std::string exe = "/proc/self/exe";
+  std::vector<std::string> args = {"lucent",          "prepare-fit", "--width",  std::to_string(h.width),
+                                    "--height",        std::to_string(h.height), "--radius",
+                                    std::to_string(h.radius), "--terms", std::to_string(o.terms),
+                                    "--knots",         std::to_string(o.knots),  "--refine",
+                                    std::to_string(o.refine_iterations)};
+  std::vector<char*> argv;
+  for (std::string& x : args) argv.push_back(x.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  if (posix_spawn_file_actions_init(&fa) != 0) return false;
+  posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
+  pid_t pid = 0;
+  const int st = posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (st != 0) return false;
+  if (!quiet)
+    std::fprintf(stderr, "lucent: compiling the fit's kernels for %d x %d, R = %d, T = %d (once; cached)\n", h.width,
+               h.height, h.radius, o.terms);
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) return false;
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+#else
+  (void)ctx, (void)sample, (void)o, (void)quiet;
+  return false;
+#endif
+}
+
 void run_fit(const FitArgs& a) {
   FitOptions o = a.fit;
   o.loss = nmf_loss_from_string(a.loss);
@@ -59,14 +114,6 @@ void run_fit(const FitArgs& a) {
   out.check();
   const std::string ours_file = out.stage(a.output);
   const std::string sub_file = a.subedit.empty() ? std::string() : out.stage(a.subedit);
-  std::vector<std::string> warnings;
-  const Sample s = read_atlas(a.sample, &warnings);
-  for (const auto& w : warnings) std::fprintf(stderr, "lucent: warning: %s\n", w.c_str());
-  check_fittable(s, a.sample);
-  if (s.radius() < 1)
-    throw InputError(a.sample, "attribute lucent.radius",
-                     "fitting needs a window radius of at least 1 pixel, this sample has R = 0");
-
   const bool auto_terms = a.terms == "auto";
   if (!auto_terms) {
     std::size_t used = 0;
@@ -80,6 +127,18 @@ void run_fit(const FitArgs& a) {
       throw InputError("", "--terms", "expected 1.." + std::to_string(kMaxTerms) + " or 'auto', got '" + a.terms + "'");
     o.terms = t;
   }
+  const Context ctx = Context::from_env();
+  // Kernels not in the caches yet are compiled in a child process first: the compiler's memory
+  // then never shares a process with the sample (docs/fitting.md, memory).
+  const bool prepared = !auto_terms && prepare_kernels_in_child(ctx, a.sample, o, a.quiet);
+  std::vector<std::string> warnings;
+  const Sample s = read_atlas(a.sample, &warnings);
+  for (const auto& w : warnings) std::fprintf(stderr, "lucent: warning: %s\n", w.c_str());
+  check_fittable(s, a.sample);
+  if (s.radius() < 1)
+    throw InputError(a.sample, "attribute lucent.radius",
+                     "fitting needs a window radius of at least 1 pixel, this sample has R = 0");
+
   if (!auto_terms && (a.target_error > 0 || !a.independent.empty()))
     throw InputError("", "--target-error / --independent", "only with --terms auto");
   Sample s2;
@@ -88,7 +147,6 @@ void run_fit(const FitArgs& a) {
     s2 = read_atlas(a.independent, &warnings);
     check_fittable(s2, a.independent);
   }
-  const Context ctx = Context::from_env();
   TermsChoice choice;
   std::vector<FitTracePoint> trace;
   Model ours = [&] {
@@ -131,6 +189,10 @@ void run_fit(const FitArgs& a) {
     j["sample_bytes"] = s.bytes();
     j["peak_rss_bytes"] = rss;
     j["peak_rss_over_sample"] = s.bytes() > 0 ? double(rss) / double(s.bytes()) : 0.0;
+    // Programs this process compiled or loaded; kernels_prepared: compiled by a child first.
+    const auto& st = ctx.runtime()->stats();
+    j["programs"] = nlohmann::json{
+        {"built", st.programs_built}, {"from_cache", st.programs_from_cache}, {"kernels_prepared", prepared}};
     for (const auto& r : rows) j["models"].push_back(model_json(r, orig, false));
     if (!a.subedit.empty()) j["subedit_seconds"] = sub.fit.seconds;
     for (const auto& p : trace)
@@ -225,6 +287,22 @@ void add_fit_command(CLI::App& app) {
   cmd->add_flag("--trace", a->trace, "With --json: every objective evaluation (channel, iteration, seconds, D)");
   cmd->add_flag("-q,--quiet", a->quiet, "No progress bar");
   cmd->callback([a] { run_fit(*a); });
+
+  // Internal: what `fit` runs in a child process (prepare_kernels_in_child). Hidden from --help.
+  auto* prep = app.add_subcommand("prepare-fit", "");
+  prep->group("");
+  auto p = std::make_shared<FitOptions>();
+  auto shape = std::make_shared<std::array<int, 3>>();
+  prep->add_option("--width", (*shape)[0])->required()->check(CLI::Range(1, 1 << 20));
+  prep->add_option("--height", (*shape)[1])->required()->check(CLI::Range(1, 1 << 20));
+  prep->add_option("--radius", (*shape)[2])->required()->check(CLI::Range(1, kMaxRadius));
+  prep->add_option("--terms", p->terms)->required()->check(CLI::Range(1, kMaxTerms));
+  prep->add_option("--knots", p->knots)->check(CLI::Range(2, 256));
+  prep->add_option("--refine", p->refine_iterations)->check(CLI::Range(0, 100000));
+  prep->callback([p, shape] {
+    const Context ctx = Context::from_env();
+    prepare_fit_kernels(ctx, (*shape)[0], (*shape)[1], (*shape)[2], *p);
+  });
 }
 
 }  // namespace lucent::cli
