@@ -71,11 +71,13 @@ bool prepare_kernels_in_child(const Context& ctx, const std::string& sample, con
     return false;
   }
   const std::string exe = "/proc/self/exe";
-  std::vector<std::string> args = {"lucent",          "prepare-fit", "--width",  std::to_string(h.width),
-                                    "--height",        std::to_string(h.height), "--radius",
-                                    std::to_string(h.radius), "--terms", std::to_string(o.terms),
-                                    "--knots",         std::to_string(o.knots),  "--refine",
-                                    std::to_string(o.refine_iterations)};
+  std::vector<std::string> args = {"lucent",   "prepare-fit",
+                                    "--width",  std::to_string(h.width),
+                                    "--height", std::to_string(h.height),
+                                    "--radius", std::to_string(h.radius),
+                                    "--terms",  std::to_string(o.terms),
+                                    "--knots",  std::to_string(o.knots),
+                                    "--refine", std::to_string(o.refine_iterations)};
   std::vector<char*> argv;
   for (std::string& x : args) argv.push_back(x.data());
   argv.push_back(nullptr);
@@ -88,8 +90,8 @@ bool prepare_kernels_in_child(const Context& ctx, const std::string& sample, con
   posix_spawn_file_actions_destroy(&fa);
   if (st != 0) return false;
   if (!quiet)
-    std::fprintf(stderr, "lucent: compiling the fit's kernels for %d x %d, R = %d, T = %d (once; cached)\n", h.width,
-               h.height, h.radius, o.terms);
+    std::fprintf(stderr, "lucent: compiling the fit's kernels for %d x %d, R = %d, T = %d (once; cached)\n",
+                 h.width, h.height, h.radius, o.terms);
   int status = 0;
   while (waitpid(pid, &status, 0) < 0)
     if (errno != EINTR) return false;
