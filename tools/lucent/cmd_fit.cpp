@@ -129,6 +129,8 @@ void run_fit(const FitArgs& a) {
       throw InputError("", "--terms", "expected 1.." + std::to_string(kMaxTerms) + " or 'auto', got '" + a.terms + "'");
     o.terms = t;
   }
+  if (!auto_terms && (a.target_error > 0 || !a.independent.empty()))
+    throw InputError("", "--target-error / --independent", "only with --terms auto");
   const Context ctx = Context::from_env();
   // Kernels not in the caches yet are compiled in a child process first: the compiler's memory
   // then never shares a process with the sample (docs/fitting.md, memory).
@@ -141,8 +143,6 @@ void run_fit(const FitArgs& a) {
     throw InputError(a.sample, "attribute lucent.radius",
                      "fitting needs a window radius of at least 1 pixel, this sample has R = 0");
 
-  if (!auto_terms && (a.target_error > 0 || !a.independent.empty()))
-    throw InputError("", "--target-error / --independent", "only with --terms auto");
   Sample s2;
   if (!a.independent.empty()) {
     if (a.independent == a.sample) throw InputError(a.independent, "--independent", "is the fitted sample itself");
