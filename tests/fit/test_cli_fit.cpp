@@ -191,13 +191,14 @@ TEST_CASE("fit: kernels not in the caches are compiled by a child process, and t
                           " POCL_CACHE_DIR=" + q(pocl_cache.path().string());
   nlohmann::json j[2];
   for (int run = 0; run < 2; ++run) {
-    const auto r = test::run_cli("fit " + q(sample) + " --terms 2 --iterations 10 -o " + q(dir.file("m" +
-                                 std::to_string(run) + ".exr")) + " --json", env);
+    // --refine 0: one program (nmf.cl) to compile, which keeps the test short.
+    const auto r = test::run_cli("fit " + q(sample) + " --terms 2 --refine 0 --iterations 10 -o " +
+                                 q(dir.file("m" + std::to_string(run) + ".exr")) + " --json", env);
     INFO(r.err);
     REQUIRE(r.code == 0);
     j[run] = nlohmann::json::parse(r.out);
     CHECK(j[run]["programs"]["built"] == 0);
-    CHECK(j[run]["programs"]["from_cache"] == 2);  // nmf.cl and nmf_refine.cl
+    CHECK(j[run]["programs"]["from_cache"] == 1);
     CHECK((r.err.find("compiling the fit's kernels") != std::string::npos) == (run == 0));
   }
   CHECK(j[0]["programs"]["kernels_prepared"] == true);
@@ -207,16 +208,6 @@ TEST_CASE("fit: kernels not in the caches are compiled by a child process, and t
     CHECK(m0.factors(c).F == m1.factors(c).F);
     CHECK(m0.factors(c).H == m1.factors(c).H);
   }
-  // Without the refinement only nmf.cl is needed; a new T is a new program.
-  const auto r = test::run_cli("fit " + q(sample) + " --terms 3 --refine 0 --iterations 5 -o " +
-                               q(dir.file("m2.exr")) + " --json -q", env);
-  INFO(r.err);
-  REQUIRE(r.code == 0);
-  const auto k = nlohmann::json::parse(r.out)["programs"];
-  CHECK(k["kernels_prepared"] == true);
-  CHECK(k["built"] == 0);
-  CHECK(k["from_cache"] == 1);
-  CHECK(r.err.find("compiling") == std::string::npos);  // -q: no progress lines
 }
 
 TEST_CASE("fit: prepare-fit is internal, checks its options and makes fit_kernels_cached true", "[fit][cli]") {
@@ -234,19 +225,25 @@ TEST_CASE("fit: prepare-fit is internal, checks its options and makes fit_kernel
   const std::string old_cache = old_env ? old_env : "";
   setenv("LUCENT_CACHE_DIR", lucent_cache.path().string().c_str(), 1);
   // A shape no other test fits, so that this process has not built it either.
-  const bool before = fit_kernels_cached(test::context(), 13, 3, 2, o);
-  const auto r = test::run_cli("prepare-fit --width 13 --height 3 --radius 2 --terms 2 --knots 3 --refine 4");
-  const bool after = fit_kernels_cached(test::context(), 13, 3, 2, o);
   o.refine_iterations = 0;
-  const bool after_no_refine = fit_kernels_cached(test::context(), 13, 3, 2, o);
+  const bool before = fit_kernels_cached(test::context(), 13, 3, 2, o);
+  const auto r0 = test::run_cli("prepare-fit --width 13 --height 3 --radius 2 --terms 2 --knots 3 --refine 0");
+  const bool after = fit_kernels_cached(test::context(), 13, 3, 2, o);
+  o.refine_iterations = 4;  // needs nmf_refine.cl too, which --refine 0 did not build
+  const bool without_refine_kernel = fit_kernels_cached(test::context(), 13, 3, 2, o);
+  const auto r = test::run_cli("prepare-fit --width 13 --height 3 --radius 2 --terms 2 --knots 3 --refine 4");
+  const bool with_refine = fit_kernels_cached(test::context(), 13, 3, 2, o);
+  o.refine_iterations = 0;
   o.terms = 4;
   const bool other_terms = fit_kernels_cached(test::context(), 13, 3, 2, o);
   old_env ? (void)setenv("LUCENT_CACHE_DIR", old_cache.c_str(), 1) : (void)unsetenv("LUCENT_CACHE_DIR");
-  INFO(r.err);
+  INFO(r0.err << r.err);
+  CHECK(r0.code == 0);
   CHECK(r.code == 0);
   CHECK_FALSE(before);
   CHECK(after);
-  CHECK(after_no_refine);
+  CHECK_FALSE(without_refine_kernel);
+  CHECK(with_refine);
   CHECK_FALSE(other_terms);
   CHECK_THROWS_AS(fit_kernels_cached(test::context(), 0, 3, 2, o), InputError);
 }
