@@ -79,6 +79,11 @@ std::string ProgramCache::path_for(const std::string& key) const {
   return (fs::path(dir_) / name).string();
 }
 
+bool ProgramCache::contains(const std::string& key) const {
+  std::error_code ec;
+  return enabled() && fs::is_regular_file(path_for(key), ec);
+}
+
 std::optional<std::vector<unsigned char>> ProgramCache::load(const std::string& key, bool* discarded) const {
   if (discarded) *discarded = false;
   if (!enabled()) return std::nullopt;

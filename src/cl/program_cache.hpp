@@ -23,6 +23,8 @@ class ProgramCache {
   /// The stored binary, or nullopt on a miss. A corrupt, truncated or mismatched entry is
   /// deleted and reported through `discarded`.
   std::optional<std::vector<unsigned char>> load(const std::string& key, bool* discarded) const;
+  /// Whether an entry for `key` exists as a regular file (not verified: load() does that).
+  bool contains(const std::string& key) const;
   /// Stores atomically (temp file + rename); failures are ignored (the cache is an optimisation).
   void store(const std::string& key, const std::vector<unsigned char>& binary) const;
   /// Removes an entry (e.g. a binary the driver refused).

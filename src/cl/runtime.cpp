@@ -2,7 +2,6 @@
 // and the single launch path (rounded-up global sizes, named errors, optional profiling).
 #include "cl/runtime.hpp"
 
-#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -119,6 +118,12 @@ Runtime::~Runtime() {
   if (ctx_) clReleaseContext(ctx_);
 }
 
+namespace {
+std::string full_options(const std::string& options) { return "-cl-std=CL1.2 " + options; }
+// Key of a program built in this process (Runtime::programs_).
+std::string process_key(const std::string& file, const std::string& options) { return file + '\n' + options; }
+}  // namespace
+
 Kernel Runtime::kernel(const std::string& file, const std::string& kernel_name, const std::string& options) {
   cl_program prog = program(file, options);
   cl_int st = CL_SUCCESS;
@@ -128,16 +133,12 @@ Kernel Runtime::kernel(const std::string& file, const std::string& kernel_name, 
 }
 
 cl_program Runtime::program(const std::string& file, const std::string& options) {
-  const std::string pkey = file + '\n' + options;
+  const std::string pkey = process_key(file, options);
   if (auto it = programs_.find(pkey); it != programs_.end()) return it->second;
   cl_program prog = build_program(file, kernel_source(file), options);
   programs_.emplace(pkey, prog);
   return prog;
 }
-
-namespace {
-std::string full_options(const std::string& options) { return "-cl-std=CL1.2 " + options; }
-}  // namespace
 
 std::string Runtime::program_key(const std::string& file, const std::string& source, const std::string& opts) const {
   return "lucent-program\n" + file + '\n' + opts + '\n' + info_.platform_version + '\n' + info_.device_name + '\n' +
@@ -145,11 +146,8 @@ std::string Runtime::program_key(const std::string& file, const std::string& sou
 }
 
 bool Runtime::program_cached(const std::string& file, const std::string& options) const {
-  if (programs_.count(file + '\n' + options)) return true;
-  const ProgramCache cache(cache_dir());
-  if (!cache.enabled()) return false;
-  std::ifstream in(cache.path_for(program_key(file, kernel_source(file), full_options(options))), std::ios::binary);
-  return bool(in);
+  return programs_.count(process_key(file, options)) ||
+         ProgramCache(cache_dir()).contains(program_key(file, kernel_source(file), full_options(options)));
 }
 
 cl_program Runtime::build_program(const std::string& file, const std::string& source, const std::string& options) {
